@@ -1,0 +1,1 @@
+"""Tables, figures and the index of a shearfarm sweep database (see reports/make_report.py)."""
