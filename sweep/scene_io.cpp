@@ -63,9 +63,13 @@ long long to_integer(const json& v, const Range& range) {
   return x;
 }
 
+// null leaves the field alone (its default in scene_from_json): canonical parameters null what
+// a protocol does not use (gamma0 in ss) and must read back.
 Field real(std::string_view name, double Scene::*m, Range range) {
   return {name, [m](const Scene& s) { return json(s.*m); },
-          [m, range](Scene& s, const json& v) { s.*m = to_double(v, range); }};
+          [m, range](Scene& s, const json& v) {
+            if (!v.is_null()) s.*m = to_double(v, range);
+          }};
 }
 
 Field optional_real(std::string_view name, std::optional<double> Scene::*m, Range range) {
@@ -243,17 +247,25 @@ std::string canonical_text(const nlohmann::json& j) {
     case json::value_t::number_float: return canonical_number(j.get<double>());
     case json::value_t::array: {
       std::string out = "[";
-      for (std::size_t i = 0; i < j.size(); ++i) out += (i ? "," : "") + canonical_text(j[i]);
-      return out + "]";
+      for (std::size_t i = 0; i < j.size(); ++i) {
+        if (i) out += ',';
+        out += canonical_text(j[i]);
+      }
+      out += ']';
+      return out;
     }
     case json::value_t::object: {   // nlohmann's object is a std::map: keys come sorted
       std::string out = "{";
       bool first = true;
       for (const auto& [key, value] : j.items()) {
-        out += (first ? "" : ",") + json(key).dump() + ":" + canonical_text(value);
+        if (!first) out += ',';
+        out += json(key).dump();
+        out += ':';
+        out += canonical_text(value);
         first = false;
       }
-      return out + "}";
+      out += '}';
+      return out;
     }
     default: return j.dump();
   }

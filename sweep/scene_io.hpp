@@ -20,7 +20,8 @@ inline constexpr std::string_view model_version = "hlgd-1";
 // as null. Exact values (no rounding).
 nlohmann::json scene_to_json(const Scene& s);
 
-// The inverse. Keys may be missing (defaults apply); unknown keys, wrong types and out-of-range
+// The inverse. Keys may be missing or, for numbers, null (defaults apply); unknown keys, wrong
+// types and out-of-range
 // values throw InputError naming the key. Does not run Scene::validate() (cross-field checks).
 Scene scene_from_json(const nlohmann::json& j);
 

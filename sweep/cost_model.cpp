@@ -1,0 +1,27 @@
+#include "sweep/cost_model.hpp"
+
+#include <array>
+#include <cmath>
+
+namespace shearfarm {
+namespace {
+
+// Relative cost of a step per integrator (implicit ones solve a linear system every step).
+constexpr std::array<double, 3> integrator_factor = {1.0, 4.0, 4.0};   // explicit, implicit, inertialess
+
+// Neighbours and contacts per particle grow with the volume fraction; friction adds the
+// tangential-spring bookkeeping.
+double density_factor(const Scene& s) {
+  const double crowding = std::pow(s.phi / 0.5, 2);
+  return crowding * (s.mu > 0 ? 1.2 : 1.0);
+}
+
+}  // namespace
+
+double CostModel::seconds(const Scene& s, double strain) const {
+  const double steps = strain / (s.shear_rate * s.time_step());   // strain = gdot * t
+  return 1e-6 * us_per_particle_step * s.particles * steps * density_factor(s) *
+         integrator_factor[static_cast<int>(s.integrator)];
+}
+
+}  // namespace shearfarm

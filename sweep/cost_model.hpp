@@ -1,0 +1,19 @@
+#pragma once
+// Predicted wall time of a run on one core, for longest-first ordering and the first ETA (the
+// progress display replaces it with the measured rate as soon as strain accumulates).
+#include "engine/scene.hpp"
+
+namespace shearfarm {
+
+struct CostModel {
+  // Calibration: microseconds per particle per time step of the explicit integrator at
+  // phi = 0.5 (first guess; `shearfarm run --json` prints us_per_step to recalibrate).
+  double us_per_particle_step = 0.5;
+
+  // Seconds to simulate `strain` strain units of this scene.
+  double seconds(const Scene& s, double strain) const;
+  double measured_seconds(const Scene& s) const { return seconds(s, s.strain); }
+  double preshear_seconds(const Scene& s) const { return seconds(s, s.preshear_strain); }
+};
+
+}  // namespace shearfarm

@@ -1,0 +1,268 @@
+#include "sweep/database.hpp"
+
+#include <cstdlib>
+#include <string_view>
+#include <unistd.h>
+
+#include <fmt/format.h>
+
+#include "sweep/embedded.hpp"
+#include "sweep/scene_io.hpp"
+
+namespace shearfarm {
+namespace {
+
+constexpr const char* now_utc = "strftime('%Y-%m-%dT%H:%M:%SZ','now')";
+
+// "001_init.sql" -> 1; files without a numeric prefix are not migrations.
+int migration_version(std::string_view name) {
+  int v = 0;
+  std::size_t i = 0;
+  for (; i < name.size() && name[i] >= '0' && name[i] <= '9'; ++i) v = 10 * v + (name[i] - '0');
+  return (i > 0 && i < name.size() && name[i] == '_') ? v : 0;
+}
+
+// The run-level entries of result_to_json live in the runs table, the rest are results columns.
+bool is_run_column(std::string_view name) {
+  return name == "steps" || name == "strain" || name == "wall_seconds" || name == "dt";
+}
+
+// INSERT INTO table (run_key, <keys of j>) VALUES (?, ...): the JSON names are the column names.
+sql::Statement insert_row(sql::Connection& c, std::string_view table, const nlohmann::json& j,
+                          bool (*skip)(std::string_view)) {
+  std::string cols = "run_key", marks = "?";
+  for (const auto& [k, v] : j.items()) {
+    if (skip && skip(k)) continue;
+    cols += "," + k;
+    marks += ",?";
+  }
+  return c.prepare(fmt::format("INSERT INTO {} ({}) VALUES ({})", table, cols, marks));
+}
+
+void bind_row(sql::Statement& st, const std::string& key, const nlohmann::json& j,
+              bool (*skip)(std::string_view)) {
+  int i = 1;
+  st.bind(i++, key);
+  for (const auto& [k, v] : j.items()) {
+    if (skip && skip(k)) continue;
+    st.bind(i++, v);
+  }
+  st.run();
+}
+
+RunStatus status_from_string(const std::string& s) {
+  for (RunStatus r : {RunStatus::pending, RunStatus::running, RunStatus::done, RunStatus::failed})
+    if (s == to_string(r)) return r;
+  throw sql::SqliteError("runs.status has an unknown value: " + s);
+}
+
+}  // namespace
+
+int latest_schema_version() {
+  int latest = 0;
+  for (const EmbeddedFile& f : embedded_schema()) latest = std::max(latest, migration_version(f.name));
+  return latest;
+}
+
+Database::Database(const std::filesystem::path& file, bool create)
+    : file_(file), connection_(file, create) {
+  connection_.exec("PRAGMA busy_timeout = 30000");
+  // Refuse a newer database before anything writes to it (even switching the journal mode).
+  const int found = schema_version();
+  if (found > latest_schema_version())
+    throw SchemaTooNew(fmt::format(
+        "database {} has schema version {}, newer than this shearfarm understands (up to {}); "
+        "refusing to open it: use the shearfarm that wrote it, or a newer one",
+        file.string(), found, latest_schema_version()));
+  configure();
+  migrate();
+}
+
+int Database::schema_version() { return static_cast<int>(connection_.scalar_int("PRAGMA user_version")); }
+
+void Database::configure() {
+  connection_.exec("PRAGMA journal_mode = WAL");
+  connection_.exec("PRAGMA synchronous = NORMAL");   // with WAL: durable at checkpoints, never corrupt
+  connection_.exec("PRAGMA foreign_keys = ON");
+}
+
+void Database::migrate() {
+  std::lock_guard lock(mutex_);
+  for (const EmbeddedFile& f : embedded_schema()) {
+    const int v = migration_version(f.name);
+    if (v == 0) continue;
+    sql::Transaction tx(connection_);
+    // Re-read inside the write lock: another process may have migrated meanwhile.
+    if (v <= schema_version()) continue;
+    connection_.exec(f.text);
+    connection_.exec(fmt::format("PRAGMA user_version = {}", v));
+    tx.commit();
+  }
+}
+
+long long Database::begin_sweep(const std::string& grid_name, const std::string& grid_text, int jobs,
+                                int runs_total) {
+  std::lock_guard lock(mutex_);
+  sql::Transaction tx(connection_);
+  auto st = connection_.prepare(fmt::format(
+      "INSERT INTO sweeps (grid_name, grid_text, started_at, host, git_commit, build_flags, jobs, status, "
+      "pid, heartbeat_at, runs_total, runs_executed) VALUES (?,?,{0},?,?,?,?,'running',?,{0},?,0)",
+      now_utc));
+  char host[256] = {};
+  gethostname(host, sizeof host - 1);
+#ifdef SHEARFARM_GIT_COMMIT
+  const char* commit = SHEARFARM_GIT_COMMIT;
+#else
+  const char* commit = "unknown";
+#endif
+#ifdef SHEARFARM_BUILD_FLAGS
+  const char* flags = SHEARFARM_BUILD_FLAGS;
+#else
+  const char* flags = "unknown";
+#endif
+  st.bind(1, grid_name).bind(2, grid_text).bind(3, host).bind(4, commit).bind(5, flags).bind(6, jobs);
+  st.bind(7, static_cast<long long>(getpid())).bind(8, runs_total);
+  st.run();
+  const long long id = connection_.scalar_int("SELECT last_insert_rowid()");
+  tx.commit();
+  return id;
+}
+
+void Database::heartbeat(long long sweep_id) {
+  std::lock_guard lock(mutex_);
+  auto st = connection_.prepare(fmt::format("UPDATE sweeps SET heartbeat_at = {} WHERE sweep_id = ?", now_utc));
+  st.bind(1, sweep_id).run();
+}
+
+void Database::end_sweep(long long sweep_id, const std::string& status, int executed, int failed) {
+  std::lock_guard lock(mutex_);
+  auto st = connection_.prepare(fmt::format(
+      "UPDATE sweeps SET status = ?, finished_at = {0}, heartbeat_at = {0}, runs_executed = ?, runs_failed = ? "
+      "WHERE sweep_id = ?",
+      now_utc));
+  st.bind(1, status).bind(2, executed).bind(3, failed).bind(4, sweep_id).run();
+}
+
+std::vector<RunState> Database::register_runs(long long sweep_id, const std::vector<PlannedRun>& runs) {
+  std::lock_guard lock(mutex_);
+  sql::Transaction tx(connection_);
+  auto find = connection_.prepare(
+      "SELECT r.status, r.attempts, r.dt_halvings, coalesce(r.error,''), r.params_json, "
+      "EXISTS (SELECT 1 FROM results x WHERE x.run_key = r.run_key) FROM runs r WHERE r.run_key = ?");
+  auto insert = connection_.prepare(
+      "INSERT INTO runs (run_key, sweep_id, protocol, phi, mu, gamma0, theta0, seed, particles, radius_ratio, "
+      "stokes, kn, kt, h_in, h_out, preshear_strain, min_strain, max_strain, target_error, integrator, dt, "
+      "model_version, params_json, status, preshear_key, cost_estimate, updated_at) "
+      "VALUES (?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,'pending',?,?," +
+      std::string(now_utc) + ")");
+  auto touch = connection_.prepare("UPDATE runs SET sweep_id = ?, cost_estimate = ? WHERE run_key = ?");
+  auto member = connection_.prepare("INSERT OR IGNORE INTO sweep_runs (sweep_id, run_key) VALUES (?, ?)");
+  std::vector<RunState> states;
+  states.reserve(runs.size());
+  for (const PlannedRun& run : runs) {
+    RunState state;
+    state.key = run.key;
+    find.bind(1, run.key);
+    if (find.step()) {
+      if (find.column_text(4) != run.params_json)
+        throw std::runtime_error(fmt::format(
+            "run {} is in the database with other parameters:\n  stored: {}\n  now:    {}", run.key,
+            find.column_text(4), run.params_json));
+      state.status = status_from_string(find.column_text(0));
+      state.attempts = static_cast<int>(find.column_int(1));
+      state.dt_halvings = static_cast<int>(find.column_int(2));
+      state.error = find.column_text(3);
+      // Done means the result rows exist (they are written together); anything else is redone.
+      if (state.status == RunStatus::done && find.column_int(5) == 0) state.status = RunStatus::pending;
+      find.reset();
+      touch.bind(1, sweep_id).bind(2, run.cost_seconds).bind(3, run.key).run();
+    } else {
+      find.reset();
+      const nlohmann::json p = canonical_params(run.scene);
+      const nlohmann::json values[] = {
+          run.key, sweep_id, p["protocol"], p["phi"], p["mu"], p["gamma0"], p["theta0"], p["seed"],
+          p["particles"], p["radius_ratio"], p["stokes"], p["kn"], p["kt"], p["h_in"], p["h_out"],
+          p["preshear_strain"], p["min_strain"], p["strain"], p["target_error"], p["integrator"], p["dt"],
+          std::string(model_version), run.params_json, run.preshear_key, run.cost_seconds};
+      int i = 1;
+      for (const nlohmann::json& v : values) insert.bind(i++, v);
+      insert.run();
+    }
+    member.bind(1, sweep_id).bind(2, run.key).run();
+    states.push_back(std::move(state));
+  }
+  tx.commit();
+  return states;
+}
+
+void Database::mark_running(const std::string& key, int attempts, int dt_halvings, double dt) {
+  std::lock_guard lock(mutex_);
+  auto st = connection_.prepare(fmt::format(
+      "UPDATE runs SET status = 'running', attempts = ?, dt_halvings = ?, dt = ?, error = NULL, "
+      "started_at = coalesce(started_at, {0}), updated_at = {0} WHERE run_key = ?",
+      now_utc));
+  st.bind(1, attempts).bind(2, dt_halvings).bind(3, dt).bind(4, key).run();
+}
+
+void Database::record_progress(const std::string& key, const RunProgress& p) {
+  std::lock_guard lock(mutex_);
+  auto st = connection_.prepare(fmt::format(
+      "UPDATE runs SET strain = ?, steps = ?, wall_seconds = ?, updated_at = {} WHERE run_key = ?", now_utc));
+  st.bind(1, p.strain).bind(2, p.steps).bind(3, p.wall_seconds).bind(4, key).run();
+}
+
+void Database::mark_pending(const std::string& key, const RunProgress& p) {
+  std::lock_guard lock(mutex_);
+  auto st = connection_.prepare(fmt::format(
+      "UPDATE runs SET status = 'pending', strain = ?, steps = ?, wall_seconds = ?, updated_at = {} "
+      "WHERE run_key = ?",
+      now_utc));
+  st.bind(1, p.strain).bind(2, p.steps).bind(3, p.wall_seconds).bind(4, key).run();
+}
+
+void Database::record_done(const std::string& key, const RunOutcome& o) {
+  const nlohmann::json result = result_to_json(o.result);
+  std::lock_guard lock(mutex_);
+  sql::Transaction tx(connection_);
+  for (const char* table : {"results", "cycles", "msd", "gofr"}) {
+    auto del = connection_.prepare(fmt::format("DELETE FROM {} WHERE run_key = ?", table));
+    del.bind(1, key).run();
+  }
+  auto results = insert_row(connection_, "results", result, &is_run_column);
+  bind_row(results, key, result, &is_run_column);
+  if (!o.cycles.empty()) {
+    auto cycles = insert_row(connection_, "cycles", cycle_to_json(o.cycles.front()), nullptr);
+    for (const CycleRecord& c : o.cycles) bind_row(cycles, key, cycle_to_json(c), nullptr);
+  }
+  if (!o.result.msd.empty()) {
+    auto msd = insert_row(connection_, "msd", msd_to_json(o.result.msd.front()), nullptr);
+    for (const MsdPoint& m : o.result.msd) bind_row(msd, key, msd_to_json(m), nullptr);
+  }
+  if (!o.pair_distribution.empty()) {
+    auto g = connection_.prepare("INSERT INTO gofr (run_key, h_lo, h_hi, theta_lo, theta_hi, g) VALUES (?,?,?,?,?,?)");
+    for (const auto& b : o.pair_distribution) {
+      g.bind(1, key).bind(2, b[0]).bind(3, b[1]).bind(4, b[2]).bind(5, b[3]).bind(6, b[4]);
+      g.run();
+    }
+  }
+  auto run = connection_.prepare(fmt::format(
+      "UPDATE runs SET status = 'done', error = NULL, attempts = ?, dt_halvings = ?, dt = ?, steps = ?, "
+      "strain = ?, wall_seconds = ?, finished_at = {0}, updated_at = {0} WHERE run_key = ?",
+      now_utc));
+  run.bind(1, o.attempts).bind(2, o.dt_halvings).bind(3, o.result.dt).bind(4, o.result.steps);
+  run.bind(5, o.result.strain).bind(6, o.result.wall_seconds).bind(7, key).run();
+  tx.commit();
+}
+
+void Database::record_failed(const std::string& key, const std::string& reason, int attempts, int dt_halvings,
+                             const RunProgress& p) {
+  std::lock_guard lock(mutex_);
+  auto st = connection_.prepare(fmt::format(
+      "UPDATE runs SET status = 'failed', error = ?, attempts = ?, dt_halvings = ?, strain = ?, steps = ?, "
+      "wall_seconds = ?, finished_at = {0}, updated_at = {0} WHERE run_key = ?",
+      now_utc));
+  st.bind(1, reason).bind(2, attempts).bind(3, dt_halvings).bind(4, p.strain).bind(5, p.steps);
+  st.bind(6, p.wall_seconds).bind(7, key).run();
+}
+
+}  // namespace shearfarm

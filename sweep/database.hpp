@@ -1,0 +1,87 @@
+#pragma once
+// The results database (schema/*.sql): opened and migrated forward, written through one
+// connection guarded by a mutex so that worker threads finishing at once queue up instead of
+// meeting "database is locked" (STYLE.md: one writer, BEGIN IMMEDIATE, WAL, synchronous=NORMAL).
+#include <array>
+#include <filesystem>
+#include <mutex>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "engine/results.hpp"
+#include "sweep/planned_run.hpp"
+#include "sweep/sqlite.hpp"
+
+namespace shearfarm {
+
+// A database written by a newer shearfarm: never touched.
+struct SchemaTooNew : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+int latest_schema_version();   // highest NNN of the embedded schema/NNN_*.sql
+
+// What the database knows about a run when a sweep starts.
+struct RunState {
+  std::string key;
+  RunStatus status = RunStatus::pending;
+  int attempts = 0;
+  int dt_halvings = 0;
+  std::string error;
+};
+
+// Everything a finished run stores, written in one transaction.
+struct RunOutcome {
+  RunResult result;
+  std::vector<CycleRecord> cycles;
+  std::vector<std::array<double, 5>> pair_distribution;   // h_lo, h_hi, th_lo, th_hi, g
+  int attempts = 1;
+  int dt_halvings = 0;
+};
+
+// Progress of a run that is not finished.
+struct RunProgress {
+  double strain = 0;        // measured strain so far
+  long long steps = 0;
+  double wall_seconds = 0;
+};
+
+class Database {
+ public:
+  // Creates the file when missing (create = true), migrates it to latest_schema_version();
+  // throws SchemaTooNew for a newer one, sql::SqliteError for anything else.
+  explicit Database(const std::filesystem::path& file, bool create = true);
+
+  int schema_version();
+  const std::filesystem::path& file() const { return file_; }
+
+  long long begin_sweep(const std::string& grid_name, const std::string& grid_text, int jobs, int runs_total);
+  void heartbeat(long long sweep_id);
+  void end_sweep(long long sweep_id, const std::string& status, int executed, int failed);
+
+  // Inserts the runs not yet known as pending (a known key with other parameters is an error:
+  // a hash collision or a changed canonical form), ties them to the sweep, and returns the
+  // state of each, in order.
+  std::vector<RunState> register_runs(long long sweep_id, const std::vector<PlannedRun>& runs);
+
+  void mark_running(const std::string& key, int attempts, int dt_halvings, double dt);
+  void record_progress(const std::string& key, const RunProgress& p);
+  void mark_pending(const std::string& key, const RunProgress& p);   // interrupted, checkpointed
+  void record_done(const std::string& key, const RunOutcome& outcome);
+  void record_failed(const std::string& key, const std::string& reason, int attempts, int dt_halvings,
+                     const RunProgress& p);
+
+  // For readers on the calling thread only (status, tests); not for concurrent writers.
+  sql::Connection& connection() { return connection_; }
+
+ private:
+  void configure();
+  void migrate();
+
+  std::filesystem::path file_;
+  std::mutex mutex_;
+  sql::Connection connection_;
+};
+
+}  // namespace shearfarm

@@ -1,0 +1,227 @@
+#include "sweep/farm.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <cerrno>
+#include <csignal>
+#include <chrono>
+#include <condition_variable>
+#include <cstring>
+#include <map>
+#include <set>
+#include <thread>
+
+#include <fcntl.h>
+#include <sys/file.h>
+#include <unistd.h>
+
+#include <fmt/format.h>
+#include <omp.h>
+
+#include "sweep/console.hpp"
+#include "sweep/cost_model.hpp"
+#include "sweep/database.hpp"
+#include "sweep/grid.hpp"
+#include "sweep/preshear_store.hpp"
+#include "sweep/progress.hpp"
+#include "sweep/run_directory.hpp"
+#include "sweep/run_executor.hpp"
+#include "sweep/scene_io.hpp"
+#include "sweep/signals.hpp"
+
+namespace shearfarm {
+namespace {
+
+// One sweep per database at a time (the one-writer rule across processes). flock is released
+// by the kernel when the process dies, so a killed sweep never leaves a stale lock.
+class DatabaseLock {
+ public:
+  explicit DatabaseLock(const std::filesystem::path& file) {
+    fd_ = ::open(file.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+    if (fd_ < 0) throw std::runtime_error(fmt::format("cannot open {}: {}", file.string(), std::strerror(errno)));
+    if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+      char pid[32] = {};
+      (void)!::pread(fd_, pid, sizeof pid - 1, 0);
+      ::close(fd_);
+      throw std::runtime_error(fmt::format("another sweep (pid {}) is writing to this database; lock file {}",
+                                           pid[0] ? pid : "unknown", file.string()));
+    }
+    const std::string me = std::to_string(::getpid());
+    (void)!::ftruncate(fd_, 0);
+    (void)!::pwrite(fd_, me.data(), me.size(), 0);
+  }
+  ~DatabaseLock() { ::close(fd_); }
+  DatabaseLock(const DatabaseLock&) = delete;
+  DatabaseLock& operator=(const DatabaseLock&) = delete;
+
+ private:
+  int fd_ = -1;
+};
+
+std::vector<PlannedRun> plan(const Grid& grid, const CostModel& cost) {
+  std::vector<PlannedRun> runs;
+  for (const Scene& s : grid.scenes) {
+    PlannedRun r;
+    r.key = run_key(s);
+    r.scene = s;
+    r.params_json = canonical_text(canonical_params(s));
+    r.preshear_key = s.preshear_strain > 0 ? preshear_key(s) : "";
+    r.cost_seconds = cost.measured_seconds(s);
+    runs.push_back(std::move(r));
+  }
+  return runs;
+}
+
+// Redraws the status line (terminal) or logs it (otherwise) and keeps the sweep's heartbeat.
+class Reporter {
+ public:
+  Reporter(const SweepLog& log, const Progress& progress, Database& db, long long sweep_id)
+      : log_(log), progress_(progress), db_(db), sweep_id_(sweep_id), thread_([this] { loop(); }) {}
+  ~Reporter() {
+    {
+      std::lock_guard lock(mutex_);
+      stop_ = true;
+    }
+    wake_.notify_all();
+    thread_.join();
+    log_.console->clear_status();
+  }
+
+ private:
+  void loop() {
+    using namespace std::chrono;
+    const auto log_every = seconds(30), beat_every = seconds(10);
+    auto last_log = steady_clock::now(), last_beat = steady_clock::now();
+    std::unique_lock lock(mutex_);
+    while (!wake_.wait_for(lock, milliseconds(500), [this] { return stop_; })) {
+      const auto now = steady_clock::now();
+      if (log_.tty) log_.console->set_status(progress_.line());
+      if (now - last_log >= log_every) {
+        // On a terminal the line is live already: the log file gets it at debug level.
+        log_.logger->log(log_.tty ? spdlog::level::debug : spdlog::level::info, progress_.line());
+        last_log = now;
+      }
+      if (now - last_beat >= beat_every) {
+        try {
+          db_.heartbeat(sweep_id_);
+        } catch (const std::exception& e) {
+          log_.logger->warn("heartbeat: {}", e.what());
+        }
+        last_beat = now;
+      }
+    }
+  }
+
+  const SweepLog& log_;
+  const Progress& progress_;
+  Database& db_;
+  long long sweep_id_;
+  std::mutex mutex_;
+  std::condition_variable wake_;
+  bool stop_ = false;
+  std::thread thread_;
+};
+
+}  // namespace
+
+SweepSummary run_sweep(const SweepOptions& options) {
+  const Grid grid = load_grid(options.grid);
+  if (options.db.empty()) throw InputError("--db: a database file is needed");
+  if (options.db.has_parent_path()) std::filesystem::create_directories(options.db.parent_path());
+  const RunDirectory dir(options.db);
+  std::filesystem::create_directories(dir.root);
+  DatabaseLock lock(lock_file_for(options.db));
+  const SweepLog log = make_sweep_log(log_file_for(options.db));
+  Database db(options.db);
+
+  const CostModel cost;
+  const std::vector<PlannedRun> runs = plan(grid, cost);
+  const int jobs = options.jobs > 0 ? options.jobs : omp_get_num_procs();
+  SweepSummary summary;
+  summary.grid_name = grid.name;
+  summary.total = static_cast<int>(runs.size());
+  summary.sweep_id = db.begin_sweep(grid.name, grid.text, jobs, summary.total);
+  const std::vector<RunState> states = db.register_runs(summary.sweep_id, runs);
+
+  // What is left to do, longest first (ties by key: the order never depends on the input order).
+  std::vector<std::size_t> todo;
+  for (std::size_t i = 0; i < runs.size(); ++i) {
+    switch (states[i].status) {
+      case RunStatus::done:
+        ++summary.skipped_done;
+        std::filesystem::remove(dir.checkpoint(runs[i].key));   // left over by a kill after the commit
+        break;
+      case RunStatus::failed:
+        if (options.retry_failed) todo.push_back(i);
+        else ++summary.skipped_failed;
+        break;
+      default: todo.push_back(i);
+    }
+  }
+  std::sort(todo.begin(), todo.end(), [&](std::size_t a, std::size_t b) {
+    if (runs[a].cost_seconds != runs[b].cost_seconds) return runs[a].cost_seconds > runs[b].cost_seconds;
+    return runs[a].key < runs[b].key;
+  });
+
+  log.logger->info("grid {} ({}): {} runs, {} done before, {} failed before{}, {} to run on {} threads; database {}",
+                   grid.name, grid.source, summary.total, summary.skipped_done, summary.skipped_failed,
+                   summary.skipped_failed && !options.retry_failed ? " (use --retry-failed to rerun them)" : "",
+                   todo.size(), jobs, options.db.string());
+
+  // The work ahead for the ETA: the runs, and each pre-shear not yet on disk, once.
+  double work = 0;
+  std::set<std::string> preshears;
+  for (std::size_t i : todo) {
+    work += runs[i].cost_seconds;
+    if (!runs[i].preshear_key.empty() && preshears.insert(runs[i].preshear_key).second &&
+        !std::filesystem::exists(dir.preshear_state(runs[i].preshear_key)))
+      work += cost.preshear_seconds(runs[i].scene);
+  }
+  Progress progress(summary.total, summary.skipped_done, summary.skipped_failed, work, jobs);
+  PreshearStore preshear(dir, grid.farm, progress, *log.logger, cost);
+  RunEnvironment env{db, preshear, dir, grid.farm, progress, *log.logger, cost};
+
+  StopSignals signals;
+  std::atomic<int> executed{0}, done{0}, failed{0}, interrupted{0};
+  std::string fault;   // the first error of the farm itself (database, disk): stops the sweep
+  std::mutex fault_mutex;
+  {
+    Reporter reporter(log, progress, db, summary.sweep_id);
+    const long long n = static_cast<long long>(todo.size());
+#pragma omp parallel for schedule(dynamic, 1) num_threads(jobs)
+    for (long long k = 0; k < n; ++k) {
+      if (stop_signal()) continue;   // not started: stays pending
+      const std::size_t i = todo[static_cast<std::size_t>(k)];
+      ++executed;
+      progress.run_started();
+      RunEnd end = RunEnd::interrupted;
+      try {
+        end = execute_run(runs[i], states[i], env);
+      } catch (const std::exception& e) {
+        std::lock_guard guard(fault_mutex);
+        if (fault.empty()) fault = fmt::format("run {}: {}", runs[i].key, e.what());
+        log.logger->error("run {}: {}; stopping the sweep", runs[i].key, e.what());
+        request_stop(SIGTERM);
+      }
+      progress.run_ended(end == RunEnd::done, end == RunEnd::failed);
+      (end == RunEnd::done ? done : end == RunEnd::failed ? failed : interrupted)++;
+    }
+  }
+  summary.executed = executed;
+  summary.done = done;
+  summary.failed = failed;
+  summary.interrupted = interrupted;
+  summary.signal = fault.empty() ? stop_signal() : 0;
+
+  const int failed_now = summary.skipped_failed + summary.failed;
+  const bool complete = summary.skipped_done + summary.done + failed_now == summary.total;
+  const char* status = !fault.empty() ? "error" : summary.signal ? "interrupted" : failed_now ? "incomplete" : "done";
+  db.end_sweep(summary.sweep_id, complete && failed_now == 0 ? "done" : status, summary.executed, failed_now);
+  log.logger->info("sweep {}: {} runs executed ({} done, {} failed, {} interrupted); {} of {} runs done", status,
+                   summary.executed, summary.done, summary.failed, summary.interrupted,
+                   summary.skipped_done + summary.done, summary.total);
+  if (!fault.empty()) throw std::runtime_error(fault);
+  return summary;
+}
+
+}  // namespace shearfarm

@@ -1,0 +1,14 @@
+#pragma once
+// `shearfarm status`: what a results database holds and how far its latest sweep has got.
+#include <string>
+
+#include "sweep/database.hpp"
+
+namespace shearfarm {
+
+// Counts per status, the latest sweep (alive or not), the running runs with their progress,
+// the failed runs with their reasons, and an ETA from the cost model calibrated by the runs
+// already finished.
+std::string status_report(Database& db);
+
+}  // namespace shearfarm
