@@ -1,0 +1,10 @@
+#pragma once
+// Each subcommand of `shearfarm` registers itself on the CLI11 app; one file per command.
+#include <CLI/CLI.hpp>
+
+namespace shearfarm::cli {
+void register_run(CLI::App& app);       // app/cmd_run.cpp
+void register_sweep(CLI::App& app);     // app/cmd_sweep.cpp: sweep, status
+void register_report(CLI::App& app);    // app/cmd_report.cpp
+void register_converge(CLI::App& app);  // app/cmd_converge.cpp
+}  // namespace shearfarm::cli

@@ -1,0 +1,23 @@
+#pragma once
+// Physical constants and scene defaults, each with its unit and source.
+// Units: small radius a1 = 1, fluid viscosity eta0 = 1, particle density rho = 1 (DESIGN.md §1).
+namespace shearfarm::defaults {
+
+inline constexpr double pi = 3.14159265358979323846;
+
+inline constexpr int particles = 500;            // paper §2.2
+inline constexpr double radius_small = 1.0;      // a1, the unit of length
+inline constexpr double radius_ratio = 1.4;      // a2 / a1, paper §2.2
+inline constexpr double shear_rate = 1e-2;       // gdot = gamma0*omega [eta0/(rho a1^2)], gives St = 1e-2
+inline constexpr double stokes = 1e-2;           // St = rho gdot a1^2 / eta0, paper §2
+inline constexpr double kn = 1e4;                // normal stiffness [eta0 gdot a1 / St...]: gdot a1/sqrt(kn/(rho a1)) = 1e-4
+inline constexpr double kt_over_kn = 2.0 / 7.0;  // tangential / normal stiffness (DESIGN.md §1)
+inline constexpr double h_in = 1e-3;             // inner lubrication gap floor [a1]
+inline constexpr double h_out = 0.2;             // outer lubrication cutoff [a1]
+inline constexpr double preshear_strain = 40.0;  // paper §2.2
+inline constexpr double measured_strain = 300.0; // paper §2.1
+inline constexpr double theta0_rrs = pi;         // paper's RRS reversal angle
+inline constexpr double neighbour_skin = 0.25;   // Verlet skin [a1]; rebuild after skin/2 relative motion
+inline constexpr double max_overlap_fraction = 0.1;  // overlap beyond this fraction of the smaller radius is an error
+
+}  // namespace shearfarm::defaults

@@ -1,0 +1,108 @@
+// The modified velocity-Verlet of Groot & Warren, as used by the paper (appendix B, eq. B.1):
+//   x(n+1)   = x(n) + dt u(n) + dt^2/2 a(n)
+//   u(n+1/2) = u(n) + dt/2 a(n)
+//   a(n+1)   = F(x(n+1), u(n+1/2)) / m
+//   u(n+1)   = u(n) + dt/2 (a(n) + a(n+1))
+// and the same for the spin without a position update.
+#include <cmath>
+
+#include "engine/integrator.hpp"
+
+namespace shearfarm {
+
+void move_particles(StepContext& ctx, const std::vector<Vec3>& dx, const ShearState& shear_old,
+                    const ShearState& shear_new, double t_new, std::vector<int>& kz_out) {
+  State& s = ctx.state;
+  const int n = s.size();
+  const double L = s.box.L;
+  const double dgx = shear_new.strain[0] - shear_old.strain[0];
+  const double dgy = shear_new.strain[1] - shear_old.strain[1];
+  for (int i = 0; i < n; ++i) {
+    // Non-affine part: the displacement less the imposed flow's at the mid-step height.
+    const double zm = s.pos[i].z() + 0.5 * dx[i].z() - 0.5 * L;
+    s.nonaffine[i] += dx[i] - Vec3(dgx * zm, dgy * zm, 0.0);
+    s.pos[i] += dx[i];
+  }
+  s.time = t_new;
+  s.strain = {ctx.strain_origin[0] + shear_new.strain[0], ctx.strain_origin[1] + shear_new.strain[1]};
+  s.box.set_strain(s.strain[0], s.strain[1]);
+  kz_out.resize(n);
+  for (int i = 0; i < n; ++i) kz_out[i] = s.wrap_particle(i, shear_new.rate);
+}
+
+namespace {
+
+class ExplicitVerlet final : public Integrator {
+ public:
+  void start(StepContext& ctx) override {
+    State& s = ctx.state;
+    ctx.neighbours.update(s, true);
+    const ShearState sh = ctx.protocol.at(s.time);
+    ctx.forces.compute(s, s.vel, s.spin, sh, ctx.neighbours, 0.0, ForceMode::all, out_, nullptr, ctx.step);
+    accelerations(ctx, acc_, ang_);
+  }
+
+  StepStress step(StepContext& ctx) override {
+    State& s = ctx.state;
+    const int n = s.size();
+    const double dt = ctx.dt;
+    const ShearState sh0 = ctx.protocol.at(s.time);
+    const double t1 = s.time + dt;
+    const ShearState sh1 = ctx.protocol.at(t1);
+    dx_.resize(n);
+    uh_.resize(n);
+    wh_.resize(n);
+    for (int i = 0; i < n; ++i) {
+      dx_[i] = dt * s.vel[i] + 0.5 * dt * dt * acc_[i];
+      uh_[i] = s.vel[i] + 0.5 * dt * acc_[i];
+      wh_[i] = s.spin[i] + 0.5 * dt * ang_[i];
+    }
+    move_particles(ctx, dx_, sh0, sh1, t1, kz_);
+    const Vec3 jump(sh1.rate[0] * s.box.L, sh1.rate[1] * s.box.L, 0.0);
+    for (int i = 0; i < n; ++i)
+      if (kz_[i] != 0) uh_[i] -= kz_[i] * jump;   // vel was shifted by wrap_particle
+    ctx.neighbours.update(s);
+    ctx.forces.compute(s, uh_, wh_, sh1, ctx.neighbours, dt, ForceMode::all, out_, nullptr, ctx.step);
+    accelerations(ctx, acc_new_, ang_new_);
+    for (int i = 0; i < n; ++i) {
+      s.vel[i] += 0.5 * dt * (acc_[i] + acc_new_[i]);
+      s.spin[i] += 0.5 * dt * (ang_[i] + ang_new_[i]);
+    }
+    std::swap(acc_, acc_new_);
+    std::swap(ang_, ang_new_);
+    return {out_.stress_lubrication, out_.stress_contact, out_.contacts};
+  }
+
+  void save(Writer& w) const override {
+    w.vec3s(acc_);
+    w.vec3s(ang_);
+  }
+  void load(Reader& r) override {
+    r.vec3s(acc_);
+    r.vec3s(ang_);
+  }
+
+ private:
+  void accelerations(const StepContext& ctx, std::vector<Vec3>& a, std::vector<Vec3>& alpha) const {
+    const State& s = ctx.state;
+    const int n = s.size();
+    a.resize(n);
+    alpha.resize(n);
+    for (int i = 0; i < n; ++i) {
+      const double r = s.radius[i];
+      const double m = 4.0 / 3.0 * defaults::pi * r * r * r * ctx.density;
+      a[i] = out_.force[i] / m;
+      alpha[i] = ctx.forces.rotation() ? Vec3(out_.torque[i] / (0.4 * m * r * r)) : Vec3::Zero();
+    }
+  }
+
+  ForceResult out_;
+  std::vector<Vec3> acc_, ang_, acc_new_, ang_new_, dx_, uh_, wh_;
+  std::vector<int> kz_;
+};
+
+}  // namespace
+
+std::unique_ptr<Integrator> make_explicit_verlet() { return std::make_unique<ExplicitVerlet>(); }
+
+}  // namespace shearfarm

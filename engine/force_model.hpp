@@ -1,0 +1,74 @@
+#pragma once
+// Sums the HLGD forces over particles and pairs. The pair loop is written once and specialised
+// at compile time for friction (tangential history) and rotation (spin degrees of freedom).
+#include <vector>
+
+#include "engine/forces.hpp"
+#include "engine/neighbours.hpp"
+#include "engine/protocol.hpp"
+#include "engine/scene.hpp"
+#include "engine/state.hpp"
+
+namespace shearfarm {
+
+// The velocity-linear (resistance) part of one lubricating pair, handed to implicit integrators.
+struct ResistancePair {
+  int i, j, k_z;
+  Vec3 n, r;        // unit normal i -> j and separation r_j - r_i (minimum image)
+  Resistance res;
+};
+
+struct ForceResult {
+  std::vector<Vec3> force, torque;
+  Mat3 stress_lubrication = Mat3::Zero();   // (1/V) sum r (x) F, hydrodynamic pair part
+  Mat3 stress_contact = Mat3::Zero();
+  int contacts = 0;
+  double drag_power = 0;
+};
+
+enum class ForceMode {
+  all,                 // drag + lubrication + contacts, all applied (explicit integration)
+  contacts_and_record  // contacts applied; drag left out; lubrication recorded in `resistance`
+};
+
+class ForceModel {
+ public:
+  ForceModel(const Scene& scene, const State& state);
+
+  bool friction() const { return friction_; }
+  bool rotation() const { return rotation_; }
+  const Lubrication& lubrication() const { return lub_; }
+  double h_out() const { return lub_.h_out; }
+
+  // Forces at positions s.pos with velocities u, w. Springs advance by spring_dt (0: frozen).
+  // Throws InstabilityError on a non-finite force or an overlap beyond the allowed fraction.
+  void compute(const State& s, const std::vector<Vec3>& u, const std::vector<Vec3>& w,
+               const ShearState& shear, NeighbourList& nl, double spring_dt, ForceMode mode,
+               ForceResult& out, std::vector<ResistancePair>* resistance, long long step) const;
+
+  // Imposed flow at a point: U_inf = g (z - L/2), W_inf = (-g_yz/2, g_xz/2, 0).
+  static Vec3 flow_velocity(const ShearState& sh, double z, double L) {
+    return Vec3(sh.rate[0] * (z - 0.5 * L), sh.rate[1] * (z - 0.5 * L), 0.0);
+  }
+  static Vec3 flow_spin(const ShearState& sh) { return Vec3(-0.5 * sh.rate[1], 0.5 * sh.rate[0], 0.0); }
+
+  const PairCoefficients& coefficients(int i, int j) const {
+    return table_[species_[i] * nspecies_ + species_[j]];
+  }
+
+ private:
+  template <bool Friction, bool Rotation>
+  void compute_impl(const State& s, const std::vector<Vec3>& u, const std::vector<Vec3>& w,
+                    const ShearState& shear, NeighbourList& nl, double spring_dt, ForceMode mode,
+                    ForceResult& out, std::vector<ResistancePair>* resistance, long long step) const;
+
+  Lubrication lub_;
+  Contact contact_;
+  bool friction_, rotation_;
+  double max_overlap_fraction_;
+  std::vector<int> species_;
+  std::vector<PairCoefficients> table_;
+  int nspecies_ = 0;
+};
+
+}  // namespace shearfarm

@@ -1,0 +1,109 @@
+#pragma once
+// The HLGD force model (DESIGN.md §1, paper appendix A). The physics of each interaction is a
+// small evaluator; the pair loop (PairLoop, below) visits pairs, applies the Lees-Edwards image
+// velocity, accumulates forces, torques and stresslets, and knows none of the formulas.
+#include <cmath>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "engine/box.hpp"
+#include "engine/constants.hpp"
+
+namespace shearfarm {
+
+using Mat3 = Eigen::Matrix3d;
+
+// Jeffrey & Onishi leading-order resistances for a pair of radii (a_i, a_j), split into the
+// parts multiplying 1/xi and ln(1/xi), xi = 2 max(h, h_in)/(a_i + a_j) (DESIGN.md §1).
+struct PairCoefficients {
+  double a_i = 1, a_j = 1, sum = 2, two_over_sum = 1;
+  double xa_inv = 0, xa_log = 0, ya_log = 0;
+  double yb_ii = 0, yb_ji = 0;          // Y^B of i and of j (beta -> 1/beta, a_i -> a_j)
+  double yc_ii = 0, yc_jj = 0, yc_ij = 0;
+
+  static PairCoefficients make(double ai, double aj) {
+    const double pi = defaults::pi;
+    PairCoefficients c;
+    c.a_i = ai;
+    c.a_j = aj;
+    c.sum = ai + aj;
+    c.two_over_sum = 2.0 / c.sum;
+    const double b = aj / ai, b1 = 1.0 + b;
+    const double bp = ai / aj, bp1 = 1.0 + bp;
+    c.xa_inv = 6 * pi * ai * 2 * b * b / (b1 * b1 * b1);
+    c.xa_log = 6 * pi * ai * b * (1 + 7 * b + b * b) / (5 * b1 * b1 * b1);
+    c.ya_log = 6 * pi * ai * 4 * b * (2 + b + 2 * b * b) / (15 * b1 * b1 * b1);
+    c.yb_ii = -4 * pi * ai * ai * b * (4 + b) / (5 * b1 * b1);
+    c.yb_ji = -4 * pi * aj * aj * bp * (4 + bp) / (5 * bp1 * bp1);
+    c.yc_ii = 8 * pi * ai * ai * ai * 2 * b / (5 * b1);
+    c.yc_jj = 8 * pi * aj * aj * aj * 2 * bp / (5 * bp1);
+    c.yc_ij = 8 * pi * ai * ai * ai * b * b / (10 * b1);
+    return c;
+  }
+};
+
+// The scalar resistances of one pair at gap h.
+struct Resistance {
+  double xa, ya, yb_ii, yb_ji, yc_ii, yc_jj, yc_ij;
+};
+
+struct Lubrication {
+  double h_in, h_out;
+
+  Resistance resistance(const PairCoefficients& c, double h) const {
+    const double xi = c.two_over_sum * std::max(h, h_in);
+    const double lg = -std::log(xi);
+    return {c.xa_inv / xi + c.xa_log * lg, c.ya_log * lg, c.yb_ii * lg, c.yb_ji * lg,
+            c.yc_ii * lg, c.yc_jj * lg, c.yc_ij * lg};
+  }
+
+  // Force on i (on j: -F) and torques on i and j, for relative velocity v = u_i - u_j.
+  template <bool Rotation>
+  static void apply(const Resistance& r, const Vec3& n, const Vec3& v, const Vec3& wi, const Vec3& wj,
+                    Vec3& Fi, Vec3& Ti, Vec3& Tj) {
+    const double vn = n.dot(v);
+    const Vec3 vt = v - vn * n;
+    Fi = -r.xa * vn * n - r.ya * vt;
+    if constexpr (Rotation) {
+      Fi += r.yb_ii * wi.cross(n) + r.yb_ji * wj.cross(n);
+      const Vec3 nxv = n.cross(v);
+      const Vec3 wit = wi - n.dot(wi) * n, wjt = wj - n.dot(wj) * n;
+      Ti = r.yb_ii * nxv - r.yc_ii * wit - r.yc_ij * wjt;
+      Tj = r.yb_ji * nxv - r.yc_ij * wit - r.yc_jj * wjt;
+    }
+  }
+};
+
+// Hookean normal spring and a Coulomb-capped tangential spring with history (paper eq. A.3).
+struct Contact {
+  double kn, kt, mu;
+
+  Vec3 normal_force(const Vec3& n, double h) const { return kn * h * n; }   // on i; h < 0 pushes i away
+
+  // Advances the spring xi with the contact-point slip over dt (projected onto the current
+  // tangent plane first), caps it at the Coulomb limit and returns the tangential force on i.
+  Vec3 tangential_force(const Vec3& n, double h, const Vec3& slip, double dt, Vec3& xi) const {
+    xi -= n.dot(xi) * n;
+    xi += dt * (slip - n.dot(slip) * n);
+    const double cap = mu * kn * std::abs(h);
+    const double f = kt * xi.norm();
+    if (f > cap) xi *= cap / f;
+    return -kt * xi;
+  }
+};
+
+// Stokes drag and torque of a sphere in the imposed flow (paper appendix A, eq. A.1).
+struct StokesDrag {
+  static Vec3 force(double a, const Vec3& u, const Vec3& u_inf) { return -6.0 * defaults::pi * a * (u - u_inf); }
+  static Vec3 torque(double a, const Vec3& w, const Vec3& w_inf) { return -8.0 * defaults::pi * a * a * a * (w - w_inf); }
+};
+
+// A numerical failure, with the quantity, the particle, the step and the strain.
+struct InstabilityError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+}  // namespace shearfarm

@@ -1,0 +1,113 @@
+#include "engine/scene.hpp"
+
+#include <cmath>
+#include <string>
+
+namespace shearfarm {
+
+namespace {
+struct Named {
+  const char* name;
+  int value;
+};
+constexpr Named protocol_names[] = {{"ss", 0}, {"os", 1}, {"rs", 2}, {"rrs", 3}};
+constexpr Named integrator_names[] = {{"explicit", 0}, {"implicit", 1}, {"inertialess", 2}};
+
+void require(bool ok, const std::string& field, const std::string& allowed, double value) {
+  if (!ok) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%g", value);
+    throw InputError(field + " = " + buf + " is out of range: allowed " + allowed);
+  }
+}
+}  // namespace
+
+std::string to_string(Protocol p) { return protocol_names[static_cast<int>(p)].name; }
+
+Protocol protocol_from_string(const std::string& s) {
+  for (const auto& n : protocol_names)
+    if (s == n.name) return static_cast<Protocol>(n.value);
+  throw InputError("protocol = '" + s + "' is unknown: allowed ss, os, rs, rrs");
+}
+
+std::string to_string(IntegratorKind k) { return integrator_names[static_cast<int>(k)].name; }
+
+IntegratorKind integrator_from_string(const std::string& s) {
+  for (const auto& n : integrator_names)
+    if (s == n.name) return static_cast<IntegratorKind>(n.value);
+  throw InputError("integrator = '" + s + "' is unknown: allowed explicit, implicit, inertialess");
+}
+
+double Scene::strain_per_cycle() const {
+  switch (protocol) {
+    case Protocol::steady: return 1.0;
+    case Protocol::oscillatory: return 4.0 * gamma0;
+    case Protocol::rotary: return 2.0 * defaults::pi * gamma0;
+    case Protocol::reversible_rotary: return 2.0 * theta0_value() * gamma0;
+  }
+  return 1.0;
+}
+
+double Scene::cycle_period() const {
+  switch (protocol) {
+    case Protocol::steady: return 1.0 / shear_rate;
+    case Protocol::oscillatory:
+    case Protocol::rotary: return 2.0 * defaults::pi / omega();
+    case Protocol::reversible_rotary: return 2.0 * theta0_value() / omega();
+  }
+  return 1.0;
+}
+
+double Scene::time_step() const { return dt ? *dt : default_time_step(*this); }
+
+double default_time_step(const Scene& s) {
+  // Explicit: a fraction of the lubrication relaxation time of the closest pair of small
+  // spheres, m_reduced / X^A(h_in), and of the contact period; chosen from the dt study
+  // (README "Time step"). Implicit/inertialess: bounded by the contact spring and by the
+  // relative displacement per step compared with the gap floor.
+  const double rho = s.density();
+  const double m_small = 4.0 / 3.0 * defaults::pi * rho;
+  const double xa_max = 6.0 * defaults::pi * 0.25 / std::max(s.h_in, 1e-12);  // equal spheres, 1/xi term
+  switch (s.integrator) {
+    case IntegratorKind::explicit_verlet: {
+      const double t_lub = 0.5 * m_small / xa_max;
+      const double t_contact = std::sqrt(0.5 * m_small / s.kn);
+      return 0.1 * std::min(t_lub, t_contact);
+    }
+    case IntegratorKind::implicit:
+    case IntegratorKind::inertialess: {
+      // Contact spring against the lubrication floor: relaxation time X^A(h_in)/kn.
+      return 0.02 * xa_max / s.kn;
+    }
+  }
+  return 1e-4;
+}
+
+void Scene::validate() const {
+  require(phi > 0.0 && phi < 0.7, "phi", "0 < phi < 0.7", phi);
+  require(mu >= 0.0 && mu <= 10.0, "mu", "0 <= mu <= 10", mu);
+  if (protocol != Protocol::steady)
+    require(gamma0 > 0.0 && gamma0 <= 1e4, "gamma0", "0 < gamma0 <= 1e4", gamma0);
+  if (theta0) {
+    if (protocol != Protocol::reversible_rotary)
+      throw InputError("theta0 is only allowed with protocol rrs (got protocol " + to_string(protocol) + ")");
+    require(*theta0 > 0.0 && *theta0 <= 200.0 * defaults::pi, "theta0", "0 < theta0 <= 200 pi", *theta0);
+  }
+  require(particles >= 2 && particles <= 1000000, "particles", "2 <= particles <= 1e6", particles);
+  require(radius_ratio >= 1.0 && radius_ratio <= 10.0, "radius_ratio", "1 <= radius_ratio <= 10", radius_ratio);
+  require(shear_rate > 0.0, "shear_rate", "shear_rate > 0", shear_rate);
+  require(stokes >= 0.0 && stokes <= 100.0, "stokes", "0 <= stokes <= 100", stokes);
+  if (integrator == IntegratorKind::explicit_verlet)
+    require(stokes > 0.0, "stokes", "stokes > 0 with the explicit integrator (St = 0 needs --integrator inertialess)", stokes);
+  require(kn > 0.0, "kn", "kn > 0", kn);
+  require(kt >= 0.0, "kt", "kt >= 0", kt);
+  require(h_in > 0.0 && h_in < h_out, "h_in", "0 < h_in < h_out", h_in);
+  require(h_out > 0.0 && h_out <= 2.0, "h_out", "0 < h_out <= 2", h_out);
+  require(preshear_strain >= 0.0, "preshear_strain", "preshear_strain >= 0", preshear_strain);
+  require(strain > 0.0, "strain", "strain > 0", strain);
+  require(min_strain >= 0.0 && min_strain <= strain, "min_strain", "0 <= min_strain <= strain", min_strain);
+  if (target_error) require(*target_error > 0.0 && *target_error < 1.0, "target_error", "0 < target_error < 1", *target_error);
+  if (dt) require(*dt > 0.0 && std::isfinite(*dt), "dt", "dt > 0", *dt);
+}
+
+}  // namespace shearfarm

@@ -1,0 +1,65 @@
+#pragma once
+// A scene: every parameter of one simulation, with the paper's defaults (engine/constants.hpp).
+#include <cstdint>
+#include <optional>
+#include <stdexcept>
+#include <string>
+
+#include "engine/constants.hpp"
+
+namespace shearfarm {
+
+enum class Protocol { steady, oscillatory, rotary, reversible_rotary };
+enum class IntegratorKind { explicit_verlet, implicit, inertialess };
+
+// Bad input: names the field and what is allowed.
+struct InputError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+std::string to_string(Protocol p);            // "ss", "os", "rs", "rrs"
+Protocol protocol_from_string(const std::string& s);   // throws InputError
+std::string to_string(IntegratorKind k);      // "explicit", "implicit", "inertialess"
+IntegratorKind integrator_from_string(const std::string& s);
+
+struct Scene {
+  Protocol protocol = Protocol::oscillatory;
+  double phi = 0.5;                     // solid volume fraction
+  double mu = 0.0;                      // Coulomb friction coefficient mu_c
+  double gamma0 = 1.0;                  // strain amplitude (not used by ss)
+  std::optional<double> theta0;         // rrs reversal angle [rad]; default pi
+  int particles = defaults::particles;
+  std::uint64_t seed = 1;
+  double radius_ratio = defaults::radius_ratio;
+  double shear_rate = defaults::shear_rate;     // gdot = gamma0 omega
+  double stokes = defaults::stokes;             // St; 0 = inertialess limit
+  double kn = defaults::kn;
+  double kt = defaults::kt_over_kn * defaults::kn;
+  double h_in = defaults::h_in;
+  double h_out = defaults::h_out;
+  double preshear_strain = 0.0;
+  double strain = 20.0;                 // measured strain after pre-shear (maximum when target_error is set)
+  double min_strain = 0.0;              // never stop for target_error before this measured strain
+  std::optional<double> target_error;   // stop when rel. std. error of eta* falls below this
+  std::optional<double> dt;             // time step [rho a1^2/eta0 units]; default from the integrator
+  IntegratorKind integrator = IntegratorKind::explicit_verlet;
+  bool rotation = true;                 // rotational degrees of freedom
+  bool adaptive_dt = false;             // implicit/inertialess: bound displacement per step
+  std::optional<std::string> init_file; // start from this configuration instead of random
+
+  // Derived quantities.
+  double omega() const { return shear_rate / gamma0; }
+  double theta0_value() const { return theta0.value_or(defaults::theta0_rrs); }
+  double density() const { return stokes / shear_rate; }   // rho from St = rho gdot a1^2 / eta0
+  double time_step() const;             // dt or the integrator's default
+  double strain_per_cycle() const;      // 4 gamma0 (os), 2 pi gamma0 (rs), 2 theta0 gamma0 (rrs), 1 (ss)
+  double cycle_period() const;          // in time units
+
+  // Throws InputError naming the field and its allowed range.
+  void validate() const;
+};
+
+// The default time step of each integrator (chosen from the dt study in README "Time step").
+double default_time_step(const Scene& s);
+
+}  // namespace shearfarm

@@ -1,0 +1,366 @@
+#include "engine/simulation.hpp"
+
+#include <cmath>
+#include <limits>
+#include <optional>
+
+#include "engine/force_model.hpp"
+#include "engine/integrator.hpp"
+#include "engine/msd.hpp"
+#include "engine/pair_distribution.hpp"
+#include "engine/protocol.hpp"
+#include "engine/rheology.hpp"
+#include "engine/serialize.hpp"
+#include "engine/statistics.hpp"
+
+namespace shearfarm {
+
+namespace {
+using Clock = std::chrono::steady_clock;
+constexpr std::uint32_t save_magic = 0x5346534d;   // "SFSM"
+constexpr std::uint32_t save_version = 1;
+
+// Scene fields in a fixed order, for the exact-continuation payload.
+void write_scene(Writer& w, const Scene& s) {
+  w.pod(static_cast<int>(s.protocol));
+  w.pod(s.phi); w.pod(s.mu); w.pod(s.gamma0);
+  w.pod(s.theta0.has_value()); w.pod(s.theta0.value_or(0.0));
+  w.pod(s.particles); w.pod(s.seed); w.pod(s.radius_ratio); w.pod(s.shear_rate); w.pod(s.stokes);
+  w.pod(s.kn); w.pod(s.kt); w.pod(s.h_in); w.pod(s.h_out); w.pod(s.preshear_strain); w.pod(s.strain);
+  w.pod(s.min_strain); w.pod(s.target_error.has_value()); w.pod(s.target_error.value_or(0.0));
+  w.pod(s.dt.has_value()); w.pod(s.dt.value_or(0.0));
+  w.pod(static_cast<int>(s.integrator)); w.pod(s.rotation); w.pod(s.adaptive_dt);
+  w.pod(s.init_file.has_value()); w.str(s.init_file.value_or(""));
+}
+
+Scene read_scene(Reader& r) {
+  Scene s;
+  s.protocol = static_cast<Protocol>(r.pod<int>());
+  r.pod(s.phi); r.pod(s.mu); r.pod(s.gamma0);
+  { const bool has = r.pod<bool>(); const double v = r.pod<double>(); if (has) s.theta0 = v; }
+  r.pod(s.particles); r.pod(s.seed); r.pod(s.radius_ratio); r.pod(s.shear_rate); r.pod(s.stokes);
+  r.pod(s.kn); r.pod(s.kt); r.pod(s.h_in); r.pod(s.h_out); r.pod(s.preshear_strain); r.pod(s.strain);
+  r.pod(s.min_strain);
+  { const bool has = r.pod<bool>(); const double v = r.pod<double>(); if (has) s.target_error = v; }
+  { const bool has = r.pod<bool>(); const double v = r.pod<double>(); if (has) s.dt = v; }
+  s.integrator = static_cast<IntegratorKind>(r.pod<int>());
+  r.pod(s.rotation); r.pod(s.adaptive_dt);
+  { const bool has = r.pod<bool>(); std::string f = r.str(); if (has) s.init_file = f; }
+  return s;
+}
+}  // namespace
+
+struct Simulation::Impl {
+  Scene scene;
+  State state;
+  ForceModel forces;
+  NeighbourList neighbours;
+  std::unique_ptr<Integrator> integrator;
+  std::optional<ShearProtocol> protocol;
+  bool preshear = true;            // current phase
+  bool done = false;
+  std::array<double, 2> origin{0, 0};
+  long long steps = 0;             // all steps, both phases
+  long long phase_step = 0;        // steps into the current phase
+  long long phase_steps = 0;       // steps of the pre-shear (0 in measurement: open-ended)
+  long long steps_per_cycle = 1;
+  double dt = 0;
+  long long step_in_cycle = 0;
+  int max_cycles = 0;
+  CycleAccumulator acc;
+  std::vector<CycleRecord> cycles;
+  std::vector<Snapshot> snapshots;   // stroboscopic positions (ss: non-affine displacements)
+  double wall_prior = 0;
+  Clock::time_point session_start = Clock::now();
+  std::vector<std::array<double, 12>>* series = nullptr;
+  int series_every = 1;
+  std::optional<PairDistribution> gofr;
+
+  Impl(const Scene& s, State st)
+      : scene(s), state(std::move(st)), forces(s, state),
+        neighbours(s.h_out, defaults::neighbour_skin, forces.friction()),
+        integrator(make_integrator(s.integrator)) {}
+
+  double wall() const { return wall_prior + std::chrono::duration<double>(Clock::now() - session_start).count(); }
+
+  StepContext context() {
+    return StepContext{state, forces, neighbours, *protocol, origin, dt, steps, scene.density()};
+  }
+
+  void begin_preshear() {
+    preshear = true;
+    protocol.emplace(scene, true);
+    const double unit = 1.0 / scene.shear_rate;   // time of one strain unit
+    const long long per_unit = static_cast<long long>(std::ceil(unit / scene.time_step() - 1e-9));
+    dt = unit / per_unit;
+    phase_steps = static_cast<long long>(std::ceil(scene.preshear_strain * per_unit - 1e-9));
+    phase_step = 0;
+    origin = state.strain;
+    state.time = 0;
+    if (phase_steps == 0) { begin_measurement(); return; }
+    auto ctx = context();
+    integrator->start(ctx);
+  }
+
+  void begin_measurement() {
+    preshear = false;
+    protocol.emplace(scene, false);
+    const double T = scene.cycle_period();
+    steps_per_cycle = static_cast<long long>(std::ceil(T / scene.time_step() - 1e-9));
+    dt = T / steps_per_cycle;
+    phase_step = 0;
+    step_in_cycle = 0;
+    origin = state.strain;
+    state.time = 0;
+    max_cycles = static_cast<int>(std::ceil(scene.strain / scene.strain_per_cycle() - 1e-9));
+    acc = CycleAccumulator(scene.protocol, scene.gamma0, scene.protocol == Protocol::steady ? 0.0 : scene.omega(), scene.shear_rate);
+    snapshots.clear();
+    snapshots.push_back(stroboscopic());
+    auto ctx = context();
+    integrator->start(ctx);
+  }
+
+  Snapshot stroboscopic() const {
+    Snapshot s(state.size());
+    for (int i = 0; i < state.size(); ++i)
+      s[i] = scene.protocol == Protocol::steady ? state.nonaffine[i] : state.unwrapped(i);
+    return s;
+  }
+
+  void one_step() {
+    auto ctx = context();
+    const StepStress st = integrator->step(ctx);
+    ++steps;
+    ++phase_step;
+    if (preshear) return;
+    const ShearState sh = protocol->at(state.time);
+    const Mat3 hydro = st.lubrication + imposed_stress(sh, scene.phi);
+    const double z = 2.0 * st.contacts / state.size();
+    acc.add(hydro, st.contact, sh, z, dt);
+    ++step_in_cycle;
+    if (series && steps % series_every == 0) {
+      const Mat3 tot = hydro + st.contact;
+      series->push_back({state.time, state.strain[0] - origin[0], state.strain[1] - origin[1], tot(0, 0), tot(1, 1),
+                         tot(2, 2), tot(0, 1), tot(0, 2), tot(1, 2), st.contact(0, 2), st.contact(1, 2),
+                         static_cast<double>(st.contacts)});
+    }
+  }
+
+  void end_cycle() {
+    CycleRecord c = acc.finish();
+    c.cycle = static_cast<int>(cycles.size());
+    c.strain = (c.cycle + 1) * scene.strain_per_cycle();
+    c.wall_seconds = wall();
+    cycles.push_back(c);
+    step_in_cycle = 0;
+    snapshots.push_back(stroboscopic());
+    if (gofr) {
+      const double angle = scene.protocol == Protocol::steady ? 0.0 : protocol->at(state.time).flow_angle;
+      gofr->add(state.pos, state.radius, state.box, angle);
+    }
+    // Running estimate of eta* and its error, for error-against-time and the target error.
+    std::vector<double> eta(cycles.size());
+    for (std::size_t k = 0; k < cycles.size(); ++k) eta[k] = cycles[k].eta_star.total;
+    const SeriesSummary sum = summarise(eta);
+    cycles.back().eta_star_running = sum.est.value;
+    cycles.back().eta_star_running_err = sum.est.err;
+    const bool enough = static_cast<int>(cycles.size()) >= max_cycles;
+    bool target_met = false;
+    if (scene.target_error && c.strain >= scene.min_strain && std::isfinite(sum.est.err) && sum.est.value != 0)
+      target_met = sum.est.err / std::abs(sum.est.value) < *scene.target_error;
+    done = enough || target_met;
+  }
+
+  // Advances until a cycle ends, the phase changes, the run finishes or the budget is spent.
+  bool advance(double wall_budget) {
+    if (done) return false;
+    const double deadline = wall() + wall_budget;
+    for (long long k = 0;; ++k) {
+      if (preshear) {
+        if (phase_step >= phase_steps) { begin_measurement(); return true; }
+      } else if (step_in_cycle >= steps_per_cycle) {
+        end_cycle();
+        return true;
+      }
+      one_step();
+      if ((k & 1023) == 1023 && wall() > deadline) return true;
+    }
+  }
+};
+
+Simulation::Simulation(const Scene& scene) {
+  scene.validate();
+  State st = random_state(scene.particles, scene.phi, scene.radius_ratio, scene.seed);
+  impl_ = std::make_unique<Impl>(scene, std::move(st));
+  impl_->begin_preshear();
+}
+
+Simulation::Simulation(const Scene& scene, State start, bool preshear_done) {
+  scene.validate();
+  if (start.image_z.size() != start.pos.size()) start.image_z.assign(start.pos.size(), 0);
+  if (start.image_offset.size() != start.pos.size()) start.image_offset.assign(start.pos.size(), Vec3::Zero());
+  if (start.nonaffine.size() != start.pos.size()) start.nonaffine.assign(start.pos.size(), Vec3::Zero());
+  if (start.vel.size() != start.pos.size()) start.vel.assign(start.pos.size(), Vec3::Zero());
+  if (start.spin.size() != start.pos.size()) start.spin.assign(start.pos.size(), Vec3::Zero());
+  start.box.set_strain(start.strain[0], start.strain[1]);
+  impl_ = std::make_unique<Impl>(scene, std::move(start));
+  impl_->neighbours.update(impl_->state, true);
+  impl_->neighbours.load_springs(impl_->state.springs);
+  if (preshear_done) impl_->begin_measurement();
+  else impl_->begin_preshear();
+}
+
+Simulation::~Simulation() = default;
+Simulation::Simulation(Simulation&&) noexcept = default;
+Simulation& Simulation::operator=(Simulation&&) noexcept = default;
+
+const Scene& Simulation::scene() const { return impl_->scene; }
+const State& Simulation::state() const {
+  impl_->neighbours.store_springs(impl_->state.springs);
+  return impl_->state;
+}
+bool Simulation::in_preshear() const { return impl_->preshear; }
+void Simulation::run_preshear() {
+  while (impl_->preshear) impl_->advance(std::numeric_limits<double>::infinity());
+}
+bool Simulation::advance_cycle() {
+  if (impl_->done) return false;
+  const int before = static_cast<int>(impl_->cycles.size());
+  while (!impl_->done && static_cast<int>(impl_->cycles.size()) == before) impl_->advance(std::numeric_limits<double>::infinity());
+  return true;
+}
+bool Simulation::advance(double wall_budget_seconds) { return impl_->advance(wall_budget_seconds); }
+bool Simulation::finished() const { return impl_->done; }
+const std::vector<CycleRecord>& Simulation::cycles() const { return impl_->cycles; }
+long long Simulation::steps() const { return impl_->steps; }
+double Simulation::wall_seconds() const { return impl_->wall(); }
+double Simulation::time_step() const { return impl_->dt; }
+
+void Simulation::set_series_sink(std::vector<std::array<double, 12>>* sink, int every_steps) {
+  impl_->series = sink;
+  impl_->series_every = std::max(1, every_steps);
+}
+const char* Simulation::series_header() {
+  return "time,gamma_xz,gamma_yz,sigma_xx,sigma_yy,sigma_zz,sigma_xy,sigma_xz,sigma_yz,sigma_xz_contact,sigma_yz_contact,contacts";
+}
+
+void Simulation::enable_pair_distribution(const PairDistributionSpec& spec) {
+  impl_->gofr.emplace(spec.h_bins, spec.h_min, spec.h_max, spec.theta_bins);
+}
+std::vector<std::array<double, 5>> Simulation::pair_distribution() const {
+  return impl_->gofr ? impl_->gofr->table() : std::vector<std::array<double, 5>>{};
+}
+
+RunResult Simulation::result() const {
+  const Impl& m = *impl_;
+  RunResult r;
+  r.cycles = static_cast<int>(m.cycles.size());
+  r.steps = m.steps;
+  r.strain = r.cycles * m.scene.strain_per_cycle();
+  r.wall_seconds = m.wall();
+  r.dt = m.dt;
+  if (m.cycles.empty()) return r;
+  auto series = [&](auto get) {
+    std::vector<double> x(m.cycles.size());
+    for (std::size_t k = 0; k < x.size(); ++k) x[k] = get(m.cycles[k]);
+    return x;
+  };
+  const SeriesSummary eta = summarise(series([](const CycleRecord& c) { return c.eta_star.total; }));
+  const int tr = eta.transient;
+  r.transient_cycles = tr;
+  auto est = [&](auto get) { return batch_means(series(get), tr); };
+  auto split = [&](auto member) {
+    SplitEstimate s;
+    s.total = est([&](const CycleRecord& c) { return (c.*member).total; });
+    s.hydro = est([&](const CycleRecord& c) { return (c.*member).hydro; });
+    s.contact = est([&](const CycleRecord& c) { return (c.*member).contact; });
+    return s;
+  };
+  r.eta_prime = split(&CycleRecord::eta_prime);
+  r.eta_dprime = split(&CycleRecord::eta_dprime);
+  r.eta_star = split(&CycleRecord::eta_star);
+  r.N1 = split(&CycleRecord::N1);
+  r.N2 = split(&CycleRecord::N2);
+  r.Z = est([](const CycleRecord& c) { return c.Z; });
+  // Stroboscopic dynamics over the steady cycles: snapshot k is the state after cycle k - 1.
+  std::vector<Snapshot> steady(m.snapshots.begin() + std::min<std::size_t>(tr, m.snapshots.size()), m.snapshots.end());
+  const MsdAnalysis a = analyse_msd(steady, m.scene.strain_per_cycle());
+  r.msd = a.curve;
+  r.D_eff = a.fit.D_eff;
+  r.D_x = a.fit.D_x;
+  r.D_y = a.fit.D_y;
+  r.D_z = a.fit.D_z;
+  r.msd_slope = a.fit.slope;
+  return r;
+}
+
+std::string Simulation::save() const {
+  const Impl& m = *impl_;
+  Writer w;
+  w.pod(save_magic);
+  w.pod(save_version);
+  write_scene(w, m.scene);
+  const State& s = state();
+  w.pod(s.box.L); w.pod(s.box.shift_x); w.pod(s.box.shift_y);
+  w.vec3s(s.pos); w.vec3s(s.vel); w.vec3s(s.spin); w.pods(s.radius); w.vec3s(s.image_offset);
+  w.pods(s.image_z); w.vec3s(s.nonaffine);
+  w.pod<std::uint64_t>(s.springs.size());
+  for (const auto& sp : s.springs) { w.pod(sp.i); w.pod(sp.j); w.pod(sp.xi.x()); w.pod(sp.xi.y()); w.pod(sp.xi.z()); }
+  w.pod(s.time); w.pod(s.strain);
+  w.pod(m.preshear); w.pod(m.done); w.pod(m.origin); w.pod(m.steps); w.pod(m.phase_step); w.pod(m.phase_steps);
+  w.pod(m.steps_per_cycle); w.pod(m.dt); w.pod(m.step_in_cycle); w.pod(m.max_cycles); w.pod(m.acc.sums);
+  w.pods(m.cycles);
+  w.pod<std::uint64_t>(m.snapshots.size());
+  for (const auto& snap : m.snapshots) w.vec3s(snap);
+  w.pod(m.wall());
+  m.integrator->save(w);
+  return std::move(w.bytes());
+}
+
+Simulation Simulation::load(const std::string& bytes) {
+  Reader r(bytes);
+  if (r.pod<std::uint32_t>() != save_magic) throw std::runtime_error("not a shearfarm simulation state");
+  const auto version = r.pod<std::uint32_t>();
+  if (version != save_version)
+    throw std::runtime_error("simulation state version " + std::to_string(version) + " is not supported (expected " +
+                             std::to_string(save_version) + ")");
+  const Scene scene = read_scene(r);
+  State s;
+  r.pod(s.box.L); r.pod(s.box.shift_x); r.pod(s.box.shift_y);
+  r.vec3s(s.pos); r.vec3s(s.vel); r.vec3s(s.spin); r.pods(s.radius); r.vec3s(s.image_offset);
+  r.pods(s.image_z); r.vec3s(s.nonaffine);
+  const auto ns = r.pod<std::uint64_t>();
+  if (ns > bytes.size()) throw std::runtime_error("checkpoint payload truncated or corrupt");
+  s.springs.resize(ns);
+  for (auto& sp : s.springs) { r.pod(sp.i); r.pod(sp.j); r.pod(sp.xi.x()); r.pod(sp.xi.y()); r.pod(sp.xi.z()); }
+  r.pod(s.time); r.pod(s.strain);
+  const std::size_t n = s.pos.size();
+  if (s.vel.size() != n || s.spin.size() != n || s.radius.size() != n || s.image_offset.size() != n ||
+      s.image_z.size() != n || s.nonaffine.size() != n)
+    throw std::runtime_error("checkpoint payload inconsistent");
+  Simulation sim;
+  sim.impl_ = std::make_unique<Impl>(scene, std::move(s));
+  Impl& m = *sim.impl_;
+  r.pod(m.preshear); r.pod(m.done); r.pod(m.origin); r.pod(m.steps); r.pod(m.phase_step); r.pod(m.phase_steps);
+  r.pod(m.steps_per_cycle); r.pod(m.dt); r.pod(m.step_in_cycle); r.pod(m.max_cycles); r.pod(m.acc.sums);
+  r.pods(m.cycles);
+  const auto nsnap = r.pod<std::uint64_t>();
+  if (nsnap > bytes.size()) throw std::runtime_error("checkpoint payload truncated or corrupt");
+  m.snapshots.resize(nsnap);
+  for (auto& snap : m.snapshots) r.vec3s(snap);
+  r.pod(m.wall_prior);
+  m.session_start = Clock::now();
+  m.protocol.emplace(scene, m.preshear);
+  if (!m.preshear) {
+    const auto sums = m.acc.sums;
+    m.acc = CycleAccumulator(scene.protocol, scene.gamma0, scene.protocol == Protocol::steady ? 0.0 : scene.omega(), scene.shear_rate);
+    m.acc.sums = sums;
+  }
+  m.neighbours.update(m.state, true);
+  m.neighbours.load_springs(m.state.springs);
+  m.integrator->load(r);
+  if (!r.done()) throw std::runtime_error("checkpoint payload has trailing bytes");
+  return sim;
+}
+
+}  // namespace shearfarm

@@ -1,0 +1,83 @@
+#include "engine/state.hpp"
+
+#include <cmath>
+#include <random>
+#include <stdexcept>
+
+#include "engine/constants.hpp"
+#include "engine/neighbours.hpp"
+
+namespace shearfarm {
+
+double State::solid_volume() const {
+  double v = 0;
+  for (double a : radius) v += 4.0 / 3.0 * defaults::pi * a * a * a;
+  return v;
+}
+
+int State::wrap_particle(int i, const std::array<double, 2>& rate) {
+  Vec3 off;
+  const int kz = box.wrap(pos[i], off);
+  if (off.x() != 0.0 || off.y() != 0.0 || kz != 0) {
+    image_offset[i] += off - kz * Vec3(strain[0] * box.L, strain[1] * box.L, 0.0);
+    image_z[i] += kz;
+    if (kz != 0) vel[i] -= kz * Vec3(rate[0] * box.L, rate[1] * box.L, 0.0);
+  }
+  return kz;
+}
+
+int small_count(int particles, double radius_ratio) {
+  // Equal species volumes: N1 * 1 = N2 * ratio^3.
+  const double r3 = radius_ratio * radius_ratio * radius_ratio;
+  return static_cast<int>(std::lround(particles * r3 / (1.0 + r3)));
+}
+
+State random_state(int particles, double phi, double radius_ratio, std::uint64_t seed) {
+  State s;
+  const int n1 = small_count(particles, radius_ratio);
+  s.radius.assign(particles, radius_ratio);
+  for (int i = 0; i < n1; ++i) s.radius[i] = 1.0;
+  double vs = 0;
+  for (double a : s.radius) vs += 4.0 / 3.0 * defaults::pi * a * a * a;
+  s.box.L = std::cbrt(vs / phi);
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> uni(0.0, s.box.L);
+  s.pos.resize(particles);
+  for (auto& p : s.pos) p = Vec3(uni(rng), uni(rng), uni(rng));
+  // Remove overlaps by steepest descent on the harmonic overlap energy: the result is a random
+  // non-overlapping packing (the descent only separates, it imposes no order).
+  const double target = 1e-9;
+  std::vector<Vec3> push(particles);
+  for (int iter = 0; iter < 200000; ++iter) {
+    double worst = 0;
+    for (auto& v : push) v.setZero();
+    for (const PairIndex& pr : NeighbourList::pairs_within(s, 0.0)) {
+      int kz;
+      const Vec3 r = s.box.min_image(s.pos[pr.i], s.pos[pr.j], kz);
+      const double d = r.norm();
+      const double overlap = s.radius[pr.i] + s.radius[pr.j] - d;
+      if (overlap <= 0) continue;
+      worst = std::max(worst, overlap);
+      // Push a little beyond contact so that the packing ends strictly separated.
+      const Vec3 dir = d > 1e-12 ? Vec3(r / d) : Vec3(1, 0, 0);
+      const Vec3 f = 0.5 * (overlap + 1e-6) * dir;
+      push[pr.i] -= f;
+      push[pr.j] += f;
+    }
+    if (worst < target) break;
+    if (iter == 199999) throw std::runtime_error("random_state: could not remove overlaps at phi = " + std::to_string(phi));
+    Vec3 off;
+    for (int i = 0; i < particles; ++i) {
+      s.pos[i] += 0.9 * push[i];
+      s.box.wrap(s.pos[i], off);
+    }
+  }
+  s.vel.assign(particles, Vec3::Zero());
+  s.spin.assign(particles, Vec3::Zero());
+  s.image_offset.assign(particles, Vec3::Zero());
+  s.image_z.assign(particles, 0);
+  s.nonaffine.assign(particles, Vec3::Zero());
+  return s;
+}
+
+}  // namespace shearfarm

@@ -1,0 +1,16 @@
+find_package(Catch2 2 REQUIRED)
+add_library(shearfarm_catch_main STATIC catch_main.cpp)
+target_link_libraries(shearfarm_catch_main PUBLIC Catch2::Catch2)
+
+# One executable per test file, so that test areas build and fail independently.
+file(GLOB TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
+foreach(src ${TEST_SOURCES})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_link_libraries(${name} PRIVATE shearfarm_catch_main shearfarm_sweep shearfarm_warnings)
+  target_compile_definitions(${name} PRIVATE
+    SHEARFARM_BINARY="$<TARGET_FILE:shearfarm>" SHEARFARM_SHARED_DIR="${CMAKE_SOURCE_DIR}/../shared")
+  add_dependencies(${name} shearfarm)
+  add_test(NAME ${name} COMMAND ${name})
+  set_tests_properties(${name} PROPERTIES TIMEOUT 1200)
+endforeach()
