@@ -104,7 +104,7 @@ CheckpointRead read_checkpoint(const std::filesystem::path& file, CheckpointKind
   if (bytes.size() < header_size) return corrupt(fmt::format("truncated header ({} bytes)", bytes.size()));
   const std::string_view view(bytes);
   if (view.substr(0, 8) != magic) return corrupt("not a shearfarm checkpoint (bad magic)");
-  if (get_le(view, 40, 8) != hash(view.substr(0, 40))) return corrupt("header checksum mismatch");
+  if (get_le(view, 32, 8) != hash(view.substr(0, 32))) return corrupt("header checksum mismatch");
   const auto version = static_cast<std::uint32_t>(get_le(view, 8, 4));
   if (version != checkpoint_format_version)
     return corrupt(fmt::format("format version {} (this build reads {})", version, checkpoint_format_version));

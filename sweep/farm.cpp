@@ -134,6 +134,11 @@ SweepSummary run_sweep(const SweepOptions& options) {
   const SweepLog log = make_sweep_log(log_file_for(options.db));
   Database db(options.db);
 
+  // A retry is a real one: forget which pre-shears were unstable before.
+  if (options.retry_failed)
+    for (const auto& f : std::filesystem::directory_iterator(dir.root))
+      if (f.path().extension() == ".failed") std::filesystem::remove(f.path());
+
   const CostModel cost;
   const std::vector<PlannedRun> runs = plan(grid, cost);
   const int jobs = options.jobs > 0 ? options.jobs : omp_get_num_procs();

@@ -1,0 +1,249 @@
+// Grids: the TOML format, its errors (file, line and key), the shipped grids, and the run keys.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <map>
+#include <set>
+#include <string>
+
+#include "sweep/grid.hpp"
+#include "sweep/scene_io.hpp"
+
+using namespace shearfarm;
+
+namespace {
+
+// The message of the InputError that parsing `text` throws ("" when it parses).
+std::string grid_error(const std::string& text) {
+  try {
+    parse_grid(text, "test.toml");
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+const char* minimal = R"(
+[scene]
+particles = 60
+strain = 4
+[axes]
+protocol = ["os", "rs"]
+gamma0 = [0.5, 1.0]
+)";
+
+}  // namespace
+
+TEST_CASE("a grid is the product of its axes with the fixed scene parameters", "[grid]") {
+  const Grid g = parse_grid(minimal, "test.toml");
+  REQUIRE(g.scenes.size() == 4);
+  std::set<std::pair<std::string, double>> seen;
+  for (const Scene& s : g.scenes) {
+    CHECK(s.particles == 60);
+    CHECK(s.strain == 4.0);
+    seen.insert({to_string(s.protocol), s.gamma0});
+  }
+  CHECK(seen == std::set<std::pair<std::string, double>>{{"os", 0.5}, {"os", 1.0}, {"rs", 0.5}, {"rs", 1.0}});
+  CHECK(g.name == "test");
+}
+
+TEST_CASE("sub-grids override the axes, and parameters a protocol ignores collapse", "[grid]") {
+  const Grid g = parse_grid(R"(
+[axes]
+phi = [0.4, 0.55]
+mu = [0.0, 0.5]
+gamma0 = [0.1, 1.0, 10.0]
+[[subgrid]]
+protocol = "os"
+[[subgrid]]
+protocol = "rrs"
+phi = [0.55]
+mu = [0.5]
+theta0 = 3.141592653589793
+[[subgrid]]
+protocol = "ss"
+)", "sub.toml");
+  std::map<std::string, int> count;
+  for (const Scene& s : g.scenes) ++count[to_string(s.protocol)];
+  CHECK(count["os"] == 2 * 2 * 3);
+  CHECK(count["rrs"] == 3);
+  CHECK(count["ss"] == 2 * 2);   // gamma0 does not apply: once per (phi, mu)
+  for (const Scene& s : g.scenes) {
+    if (s.protocol == Protocol::reversible_rotary) {
+      CHECK(s.phi == 0.55);
+      CHECK(s.mu == 0.5);
+    }
+  }
+}
+
+TEST_CASE("ranges: log spacing with exact end points, integer linear ranges for seeds", "[grid]") {
+  const Grid g = parse_grid(R"(
+[axes]
+gamma0 = { from = 0.05, to = 10, count = 12, spacing = "log" }
+seed = { from = 1, to = 3, count = 3 }
+)", "range.toml");
+  std::set<double> gammas;
+  std::set<std::uint64_t> seeds;
+  for (const Scene& s : g.scenes) {
+    gammas.insert(s.gamma0);
+    seeds.insert(s.seed);
+  }
+  REQUIRE(gammas.size() == 12);
+  CHECK(*gammas.begin() == 0.05);
+  CHECK(*gammas.rbegin() == 10.0);
+  const double ratio = std::pow(10.0 / 0.05, 1.0 / 11.0);
+  double previous = 0;
+  for (double x : gammas) {
+    if (previous > 0) CHECK(x / previous == Approx(ratio).epsilon(1e-9));
+    previous = x;
+  }
+  CHECK(seeds == std::set<std::uint64_t>{1, 2, 3});
+}
+
+TEST_CASE("grid errors name the file, the line and the key", "[grid]") {
+  SECTION("unknown scene parameter") {
+    const std::string e = grid_error("[scene]\nparticles = 50\nphy = 0.5\n");
+    CHECK_THAT(e, Catch::Contains("test.toml:3") && Catch::Contains("phy"));
+  }
+  SECTION("unknown top-level key") {
+    CHECK_THAT(grid_error("name = \"x\"\nsweeps = 3\n"), Catch::Contains("test.toml:2") && Catch::Contains("sweeps"));
+  }
+  SECTION("wrong type") {
+    const std::string e = grid_error("[scene]\n\nparticles = \"many\"\n");
+    CHECK_THAT(e, Catch::Contains("test.toml:3") && Catch::Contains("particles") && Catch::Contains("integer"));
+  }
+  SECTION("a fraction where an integer is needed") {
+    CHECK_THAT(grid_error("[axes]\nseed = [1, 2.5]\n"), Catch::Contains("test.toml:2") && Catch::Contains("seed"));
+  }
+  SECTION("out of range, inside a list") {
+    const std::string e = grid_error("[axes]\nphi = [0.4,\n  0.9]\n");
+    CHECK_THAT(e, Catch::Contains("test.toml:3") && Catch::Contains("axes.phi") && Catch::Contains("0.9"));
+  }
+  SECTION("unknown protocol") {
+    CHECK_THAT(grid_error("[[subgrid]]\nprotocol = \"zz\"\n"), Catch::Contains("test.toml:2") && Catch::Contains("protocol"));
+  }
+  SECTION("a list among the fixed parameters") {
+    CHECK_THAT(grid_error("[scene]\nmu = [0.1, 0.2]\n"), Catch::Contains("test.toml:2") && Catch::Contains("scene.mu"));
+  }
+  SECTION("bad range") {
+    CHECK_THAT(grid_error("[axes]\ngamma0 = { from = 0.1, to = 1, cnt = 3 }\n"),
+               Catch::Contains("test.toml:2") && Catch::Contains("gamma0.cnt"));
+    CHECK_THAT(grid_error("[axes]\ngamma0 = { from = 0, to = 1, count = 3, spacing = \"log\" }\n"),
+               Catch::Contains("gamma0") && Catch::Contains("log"));
+  }
+  SECTION("farm settings") {
+    CHECK_THAT(grid_error("[sweep]\n\ncheckpoint_cycles = 0\n"),
+               Catch::Contains("test.toml:3") && Catch::Contains("sweep.checkpoint_cycles"));
+    CHECK_THAT(grid_error("[sweep]\ncheckpoints = 3\n"), Catch::Contains("test.toml:2") && Catch::Contains("checkpoints"));
+  }
+  SECTION("TOML syntax") {
+    CHECK_THAT(grid_error("[scene]\nparticles = = 3\n"), Catch::Contains("test.toml:2"));
+  }
+  SECTION("cross-field checks of the scene name the combination") {
+    CHECK_THAT(grid_error("[scene]\nmin_strain = 50\nstrain = 10\n"), Catch::Contains("min_strain"));
+  }
+}
+
+TEST_CASE("the shipped grids are compiled in and have the paper's shape", "[grid]") {
+  const Grid quick = load_grid("quick");
+  CHECK(quick.name == "quick");
+  CHECK(!quick.scenes.empty());
+  std::set<std::string> protocols;
+  for (const Scene& s : quick.scenes) protocols.insert(to_string(s.protocol));
+  CHECK(protocols == std::set<std::string>{"os", "rs", "ss"});
+
+  const Grid paper = load_grid("paper.toml");
+  std::map<std::string, int> count;
+  std::set<double> gammas;
+  for (const Scene& s : paper.scenes) {
+    ++count[to_string(s.protocol)];
+    CHECK(s.particles == 500);
+    CHECK(s.preshear_strain == 40.0);
+    CHECK(s.min_strain >= 300.0);
+    if (s.protocol != Protocol::steady) gammas.insert(s.gamma0);
+    if (s.protocol == Protocol::reversible_rotary) {
+      CHECK(s.phi == 0.55);
+      CHECK((s.mu == 0.0 || s.mu == 0.5));
+      CHECK(s.theta0_value() == Approx(3.141592653589793));
+    }
+  }
+  CHECK(gammas.size() >= 10);
+  CHECK(*gammas.begin() == 0.05);
+  CHECK(*gammas.rbegin() == 10.0);
+  CHECK(count["os"] == 9 * static_cast<int>(gammas.size()));
+  CHECK(count["rs"] == 9 * static_cast<int>(gammas.size()));
+  CHECK(count["rrs"] == 2 * static_cast<int>(gammas.size()));
+  CHECK(count["ss"] == 9);
+}
+
+TEST_CASE("an unknown grid name lists the shipped ones", "[grid]") {
+  try {
+    load_grid("no-such-grid");
+    FAIL("no error");
+  } catch (const InputError& e) {
+    CHECK_THAT(std::string(e.what()), Catch::Contains("quick") && Catch::Contains("paper"));
+  }
+}
+
+TEST_CASE("run keys: canonical floats, irrelevant parameters ignored, every physical one counted", "[grid][key]") {
+  Scene a;
+  a.phi = 0.1;
+  Scene b = a;
+  b.phi = 0.1 + 1e-16;                       // the same number written another way
+  CHECK(run_key(a) == run_key(b));
+  b.phi = 0.1000001;
+  CHECK(run_key(a) != run_key(b));
+
+  Scene ss;
+  ss.protocol = Protocol::steady;
+  Scene ss2 = ss;
+  ss2.gamma0 = 7;                            // unused by ss
+  ss2.theta0 = 1.0;                          // unused outside rrs
+  CHECK(run_key(ss) == run_key(ss2));
+
+  Scene rrs;
+  rrs.protocol = Protocol::reversible_rotary;
+  Scene rrs_pi = rrs;
+  rrs_pi.theta0 = 3.14159265358979323846;    // the default, written out
+  CHECK(run_key(rrs) == run_key(rrs_pi));
+
+  // Every scene field changes the key (except those above).
+  const nlohmann::json base = scene_to_json(Scene{});
+  for (const auto& [key, value] : base.items()) {
+    if (key == "gamma0" || key == "theta0") continue;
+    nlohmann::json changed = base;
+    if (value.is_boolean()) changed[key] = !value.get<bool>();
+    else if (value.is_number_integer()) changed[key] = value.get<long long>() + 1;
+    else if (value.is_number()) changed[key] = value.get<double>() * 1.01 + 0.001;
+    else if (key == "protocol") changed[key] = "rs";
+    else if (key == "integrator") changed[key] = "implicit";
+    else if (key == "target_error") changed[key] = 0.01;
+    else if (key == "dt") changed[key] = 1e-3;
+    else if (key == "init_file") changed[key] = "start.txt";
+    INFO(key);
+    CHECK(run_key(scene_from_json(changed)) != run_key(Scene{}));
+  }
+
+  // Pre-shear keys ignore the measurement protocol only.
+  Scene os, rs;
+  rs.protocol = Protocol::rotary;
+  rs.gamma0 = 3;
+  rs.strain = 99;
+  CHECK(preshear_key(os) == preshear_key(rs));
+  rs.mu = 0.5;
+  CHECK(preshear_key(os) != preshear_key(rs));
+}
+
+TEST_CASE("scene JSON round-trips and rejects unknown keys", "[grid][json]") {
+  Scene s;
+  s.protocol = Protocol::reversible_rotary;
+  s.theta0 = 6.0;
+  s.seed = 42;
+  s.target_error = 0.02;
+  const Scene back = scene_from_json(scene_to_json(s));
+  CHECK(scene_to_json(back) == scene_to_json(s));
+  CHECK_THROWS_WITH(scene_from_json({{"phii", 0.5}}), Catch::Contains("phii"));
+  CHECK_THROWS_WITH(scene_from_json({{"phi", "half"}}), Catch::Contains("phi"));
+  // Canonical parameters read back to the same run.
+  CHECK(run_key(canonical_scene(s)) == run_key(s));
+}
