@@ -9,6 +9,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <random>
 #include <regex>
@@ -223,9 +224,10 @@ std::map<std::string, int> logged_cycles(const std::string& log) {
   return last;
 }
 
-// Starts a sweep and sends SIGTERM once the log shows `cycles` finished cycles; returns the
-// exit code and the part of the log this sweep wrote.
-std::pair<Outcome, std::string> sweep_until_cycles(const fs::path& db, int cycles, const std::string& tag) {
+// Starts a sweep and sends `signo` once the log shows `cycles` finished cycles (`between` runs
+// meanwhile); returns the exit code and the part of the log this sweep wrote.
+std::pair<Outcome, std::string> sweep_until_cycles(const fs::path& db, int cycles, const std::string& tag,
+                                                   int signo = SIGTERM, const std::function<void()>& between = {}) {
   const fs::path log = db.string() + ".log";
   const std::size_t log_start = fs::exists(log) ? fs::file_size(log) : 0;
   const fs::path out = scratch() / (tag + ".out"), err = scratch() / (tag + ".err");
@@ -238,7 +240,8 @@ std::pair<Outcome, std::string> sweep_until_cycles(const fs::path& db, int cycle
     if (n >= cycles) break;
     std::this_thread::sleep_for(10ms);
   }
-  ::kill(pid, SIGTERM);
+  if (between) between();
+  ::kill(pid, signo);
   const int code = wait_for(pid);
   return {{code, read_file(out), read_file(err)}, read_file(log).substr(log_start)};
 }
@@ -376,6 +379,25 @@ TEST_CASE("SIGTERM: in-flight runs checkpoint, the sweep exits non-zero, the res
   REQUIRE(resumed.code == 0);
   CHECK_THAT(read_file(db.string() + ".log"), Catch::Contains("resumed from its checkpoint"));
   require_same_results(db, reference);
+}
+
+TEST_CASE("SIGINT and SIGUSR1 stop the sweep like SIGTERM; a second sweep on the same database is refused",
+          "[sweep][signal]") {
+  for (const int signo : {SIGINT, SIGUSR1}) {
+    const fs::path db = scratch() / ("signal-" + std::to_string(signo) + ".sqlite");
+    Outcome second{};
+    auto [o, log] = sweep_until_cycles(db, 1, "signal", signo, [&] {
+      if (signo == SIGINT) second = run(sweep_args(tiny_grid_file(), db), "second");
+    });
+    INFO(signo << " " << o.err);
+    CHECK(o.code == 128 + signo);
+    CHECK_THAT(o.err, Catch::Contains(signo == SIGINT ? "SIGINT" : "SIGUSR1") && Catch::Contains("Resume with"));
+    CHECK(!checkpoints(db).empty());
+    if (signo == SIGINT) {
+      CHECK(second.code == 1);
+      CHECK_THAT(second.err, Catch::Contains("another sweep"));
+    }
+  }
 }
 
 TEST_CASE("a corrupted checkpoint (flipped byte, truncated file) is reported and its run restarts clean",
