@@ -1,11 +1,14 @@
 """Builds the whole report of one database: tables, figures and the index that lists them."""
 import datetime
 import pathlib
+import sys
+import traceback
 
 from . import (convergence, cost, document, figures, minimum_viscosity, pine, protocols,
                quantities, quantity_tables, sweep_state, tables)
 from .database import SUPPORTED_SCHEMA_VERSION, query_text, run_query
 from .document import Bullets, FigureBlock, Heading, Paragraph, TableBlock
+from .figures.common import Drawing
 from .points import collect
 
 SECTIONS = (  # (heading, quantities tabled in it)
@@ -65,9 +68,15 @@ class Report:
 
     def quantity_sections(self):
         blocks = []
+        unknown = []
         for heading, qs in SECTIONS:
             blocks.append(Heading(heading, 3))
             for q in qs:
+                if q.err:
+                    values = [p for p in collect(self.rows(q.query), q.key, q.err) if p.has_value]
+                    n = sum(1 for p in values if p.err is None)
+                    if n:
+                        unknown.append(f"{q.name}: {n} of {len(values)}")
                 made = quantity_tables.build(self.rows(q.query), q)
                 if not made:
                     blocks.append(Paragraph(f"{q.name}: no runs in the database."))
@@ -75,6 +84,9 @@ class Report:
             if qs[0] is quantities.D_EFF:
                 phis = {r["phi"] for r in self.rows("diffusivity")}
                 blocks.append(self.table_block(pine.table(phis)))
+        if unknown:
+            self.gaps.append("Values with no standard error (error unknown; no error bar): "
+                             + "; ".join(unknown) + ".")
         return blocks
 
     def derived_section(self):
@@ -101,8 +113,12 @@ class Report:
     def figure_section(self):
         blocks = [Heading("Figures", anchor="figures")]
         for n, module in enumerate(figures.ALL, 1):
-            drawing = module.draw(self.rows(module.QUERY))
             title = f"Figure {n}. {module.TITLE}"
+            try:
+                drawing = module.draw(self.rows(module.QUERY))
+            except Exception as e:   # one figure's bug must not cost the whole report
+                traceback.print_exc(file=sys.stderr)
+                drawing = Drawing(reason=f"drawing failed ({type(e).__name__}: {e})")
             if drawing.figure is None:
                 self.figures_skipped.append((module, drawing.reason))
                 blocks += [Heading(title, 4),

@@ -54,7 +54,9 @@ def absent_notes(points, wanted=("os", "rs")):
 
 
 def has_values(points):
-    return any(p.has_value for p in points)
+    """Whether a figure against gamma0 has anything to draw: a value of a periodic protocol
+    (steady shear alone has no amplitude axis)."""
+    return any(p.has_value and p.series != "ss" for p in points)
 
 
 def panels_by_phi(points, ylabel, log_y, decorate=None, extra_handles=(), width=3.6, height=3.1):
@@ -76,8 +78,7 @@ def panels_by_phi(points, ylabel, log_y, decorate=None, extra_handles=(), width=
             tally.add(style.plot_curve(ax, curve, style.mu_colour(mu), style.protocol_marker(series),
                                        line=line_for(series), log_y=log_y))
         if log_y:
-            ax.set_yscale("log")
-            style.plain_log_ticks(ax)
+            style.log_y(ax)
         style.log_gamma0_axis(ax)
         ax.set_title(style.phi_title(phi))
     axes[0][0].set_ylabel(ylabel)
@@ -123,8 +124,7 @@ def grid_phi_by_series(points, ylabel, log_y, plot_point_sets=None, reference=Tr
                         tally.add(style.plot_curve(ax, curve, style.mu_colour(mu),
                                                    style.protocol_marker(s), log_y=log_y))
             if log_y:
-                ax.set_yscale("log")
-                style.plain_log_ticks(ax)
+                style.log_y(ax)
             style.log_gamma0_axis(ax, label=(i == len(phis) - 1))
             ax.set_title(f"{names[series]}, {style.phi_title(phi)}")
             if j == 0:

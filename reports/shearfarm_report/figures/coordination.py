@@ -13,7 +13,7 @@ PAPER = "Fig. 9 (f:contacts_cyc_amp_fric_phi_OS_RS)"
 def draw(rows):
     points = collect(rows, Z.key, Z.err)
     if not has_values(points):
-        return Drawing(reason="no Z values in the database")
+        return Drawing(reason="no Z values of a periodic protocol in the database")
     fig, axes, tally, steady, periodic, names = grid_phi_by_series(points, Z.tex, log_y=False)
     handles = style.legend_handles(sorted({p.mu for p in points}),
                                    [(s, names[s]) for s in periodic], steady=steady,

@@ -21,7 +21,7 @@ def shade_pine(ax, phi):
 def draw(rows):
     points = collect(rows, D_EFF.key, D_EFF.err)
     if not has_values(points):
-        return Drawing(reason="no D_eff values in the database")
+        return Drawing(reason="no D_eff values of a periodic protocol in the database")
     band = Patch(color="tab:orange", alpha=0.3,
                  label=r"Pine et al. $\gamma_{0,c} = C\phi^{-\alpha}$")
     fig, tally = panels_by_phi(points, D_EFF.tex, log_y=True, decorate=shade_pine,

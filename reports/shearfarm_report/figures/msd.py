@@ -1,6 +1,6 @@
 """MSD against accumulated strain for selected amplitudes (paper Figs. f:MSD and
 f:dynamics_rrs a), log-log with slope-1 guides, one panel per protocol, at the phi and mu the
-query selects (the densest and most frictional swept, as the paper's phi = 0.55, mu_c = 0.5)."""
+query selects (the paper's phi = 0.55, mu_c = 0.5 when swept)."""
 import math
 
 import matplotlib.pyplot as plt
@@ -67,6 +67,7 @@ def draw(rows):
         slope_one_guides(ax, curves)
         ax.set_xscale("log")
         ax.set_yscale("log")
+        style.plain_log_ticks(ax, "x")
         ax.set_xlabel(style.STRAIN)
         ax.set_title(runs[next(k for k in runs if k[0] == s)]["name"])
         ax.grid(True, which="major", alpha=0.25, linewidth=0.6)
@@ -76,9 +77,9 @@ def draw(rows):
     fig.suptitle(rf"{style.phi_title(phi)}, {style.mu_label(mu)}")
     fig.tight_layout()
     notes = [f"At φ = {formatting.phi(phi)}, μc = {formatting.parameter(mu)} "
-             "(the densest φ and largest μc swept)."]
+             "(the paper's choice when swept, else the densest φ, then largest μc, with MSD rows)."]
     present = set(series)
     notes += [f"No {protocols.NAMES[p]} MSD recorded." for p in ("os", "rs") if p not in present]
-    if not math.isclose(phi, 0.55):
-        notes.append("The paper's MSD figure is at φ = 0.55; this sweep's densest φ differs.")
+    if not (math.isclose(phi, 0.55) and math.isclose(mu, 0.5)):
+        notes.append("The paper's MSD figure is at φ = 0.55, μc = 0.5, which has no MSD here.")
     return Drawing(fig, notes)

@@ -13,7 +13,7 @@ PAPER = "Figs. 5 and 6 (f:stress_diff_rs, f:stress_diff_os)"
 def draw(rows):
     first, second = collect(rows, N1.key, N1.err), collect(rows, N2.key, N2.err)
     if not (has_values(first) or has_values(second)):
-        return Drawing(reason="no N1 or N2 values in the database")
+        return Drawing(reason="no N1 or N2 values of a periodic protocol in the database")
     tally = Tally()
     phis = sorted({p.phi for p in first})
     periodic = style.paper_columns(series_of(first))

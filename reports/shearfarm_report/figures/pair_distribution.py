@@ -43,7 +43,10 @@ def draw(rows):
     fig, axes = style.panel_grid(nrows, ncols, 3.3, 3.2, subplot_kw={"projection": "polar"},
                                  gridspec_kw={"wspace": 0.45, "hspace": 0.45})
     maps = [_map(runs[k]) for k in keys]
-    vmax = max(np.nanmax(g) for _, _, g in maps)
+    # Robust colour scale: a few sparsely sampled bins must not wash out the whole map.
+    values = np.concatenate([g[np.isfinite(g)] for _, _, g in maps])
+    vmax = float(np.percentile(values, 99.5)) if values.size else 1.0
+    vmax = vmax if vmax > 0 else 1.0
     h_min = min(h[0] for _, h, _ in maps)
     mesh = None
     h_max = max(h[-1] for _, h, _ in maps)
@@ -71,6 +74,7 @@ def draw(rows):
                      fontsize=8, pad=10)
     for ax in list(axes.flat)[len(keys):]:
         ax.set_visible(False)
-    fig.colorbar(mesh, ax=axes.ravel().tolist(), shrink=0.8, label=r"$g(h, \theta)$")
+    fig.colorbar(mesh, ax=axes.ravel().tolist(), shrink=0.8, label=r"$g(h, \theta)$",
+                 extend="max" if any(np.nanmax(g) > vmax for _, _, g in maps) else "neither")
     return Drawing(fig, ["Radius: gap h/a1, from the smallest gap binned (inner ring) outwards; "
                          "red circle: contact h = 0; θ from the flow direction (90° = gradient)."])

@@ -150,11 +150,27 @@ def plain_log_ticks(ax, which="y", decades_for_minor=0.8):
 
 
 def log_gamma0_axis(ax, label=True):
-    ax.set_xscale("log")
-    plain_log_ticks(ax, "x")
+    # A panel without data keeps its scale (a log axis of nothing cannot be drawn); panels
+    # sharing x with it get the log scale from their neighbours.
+    x0, x1 = ax.dataLim.x0, ax.dataLim.x1
+    if math.isfinite(x0) and math.isfinite(x1) and x0 > 0:
+        ax.set_xscale("log")
+        plain_log_ticks(ax, "x")
     if label:
         ax.set_xlabel(GAMMA0)
     ax.grid(True, which="major", alpha=0.25, linewidth=0.6)
+
+
+def log_y(ax):
+    """Log y axis when the panel holds positive data; otherwise say so in the panel (a log
+    axis of nothing, or of zeros, cannot be drawn)."""
+    y0, y1 = ax.dataLim.y0, ax.dataLim.y1
+    if math.isfinite(y0) and math.isfinite(y1) and y0 > 0:
+        ax.set_yscale("log")
+        plain_log_ticks(ax)
+        return True
+    empty_panel(ax, "no positive values")
+    return False
 
 
 def empty_panel(ax, text="no runs"):

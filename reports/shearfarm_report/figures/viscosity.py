@@ -12,6 +12,6 @@ PAPER = "Fig. 3 (f:comp_viscosities_OS_RS)"
 def draw(rows):
     points = collect(rows, ETA_STAR.key, ETA_STAR.err)
     if not has_values(points):
-        return Drawing(reason="no η* values in the database")
+        return Drawing(reason="no η* values of a periodic protocol (OS, RS, RRS) in the database")
     fig, tally = panels_by_phi(points, ETA_STAR.tex, log_y=True)
     return Drawing(fig, absent_notes(points, ("ss", "os", "rs")) + tally.notes())

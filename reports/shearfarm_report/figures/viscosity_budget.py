@@ -18,7 +18,7 @@ def draw(rows):
              "contact": by_curve(collect(rows, ETA_STAR_CONTACT.key, ETA_STAR_CONTACT.err)),
              "hydro": by_curve(collect(rows, ETA_STAR_HYDRO.key, ETA_STAR_HYDRO.err))}
     if not has_values(total):
-        return Drawing(reason="no η* values in the database")
+        return Drawing(reason="no η* values of a periodic protocol (OS, RS, RRS) in the database")
 
     def plot_parts(ax, series, phi, mu):
         colour = style.mu_colour(mu)
