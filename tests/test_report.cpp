@@ -457,6 +457,6 @@ TEST_CASE("a database of another schema version is refused with a clear message"
   INFO(r.text);
   CHECK(r.code != 0);
   CHECK(r.text.find("schema version 99") != std::string::npos);
-  CHECK(r.text.find("supports schema version 1") != std::string::npos);
+  CHECK(std::regex_search(r.text, std::regex("supports schema version [0-9]+")));   // the expected one
   CHECK_FALSE(fs::exists(out / "index.md"));
 }

@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """A tiny synthetic sweep database, for testing the report before the engine can fill one.
 
-Applies schema/001_init.sql and inserts rows shaped like the paper's results: a viscosity
+Applies the schema (schema/NNN_*.sql up to the version the report supports) and inserts rows shaped like the paper's results: a viscosity
 minimum at an intermediate strain amplitude (closer to the SS value at large gamma0), contact
 stress and Z that are small below the minimum in OS but not in RS, negative N1/N2 above it,
 a reversible-irreversible transition in D_eff for OS/RRS near the Pine et al. amplitude, and
@@ -18,8 +18,16 @@ import random
 import sqlite3
 import sys
 
-SCHEMA = pathlib.Path(__file__).resolve().parents[2] / "schema" / "001_init.sql"
-SCHEMA_VERSION = 1
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(ROOT / "reports"))
+# Built at the schema version the report reads, by the migrations up to it, as the sweep's
+# migrator (sweep/database.cpp) would: schema/NNN_*.sql in order, user_version = NNN.
+from shearfarm_report.database import SUPPORTED_SCHEMA_VERSION as SCHEMA_VERSION  # noqa: E402
+
+
+def migrations():
+    files = sorted((int(f.name.split("_", 1)[0]), f) for f in (ROOT / "schema").glob("[0-9]*_*.sql"))
+    return [f for n, f in files if n <= SCHEMA_VERSION]
 
 PHIS = (0.40, 0.55)
 MUS = (0.0, 0.2, 0.5)
@@ -255,38 +263,64 @@ gamma0 = [0.05, 0.1, 0.2, 0.5, 1.0, 2.0, 5.0]
 """
 
 
+RESULT_QUANTITIES = ("eta_prime", "eta_prime_hydro", "eta_prime_contact", "eta_dprime",
+                     "eta_dprime_hydro", "eta_dprime_contact", "eta_star", "eta_star_hydro",
+                     "eta_star_contact", "N1", "N1_hydro", "N1_contact", "N2", "N2_hydro",
+                     "N2_contact", "Z", "D_eff", "D_x", "D_y", "D_z")
+CYCLE_COLUMNS = ("run_key", "cycle", "strain", "wall_seconds", "eta_prime", "eta_prime_hydro",
+                 "eta_prime_contact", "eta_dprime", "eta_dprime_hydro", "eta_dprime_contact",
+                 "eta_star", "eta_star_hydro", "eta_star_contact", "N1", "N1_hydro", "N1_contact",
+                 "N2", "N2_hydro", "N2_contact", "Z", "eta_star_running", "eta_star_running_err")
+CONVERGENCE_COLUMNS = ("study", "integrator", "dt", "is_reference", "wall_seconds",
+                       "strain_per_second", "steps", "eta_star", "eta_star_err", "N2", "N2_err",
+                       "Z", "Z_err", "D_eff", "D_eff_err", "status", "error")
+
+
+def insert(con, table, columns, rows):
+    con.executemany(f"INSERT INTO {table} ({', '.join(columns)}) "
+                    f"VALUES ({', '.join('?' * len(columns))})", rows)
+
+
 def fill(db_path):
     path = pathlib.Path(db_path)
     if path.exists():
         path.unlink()
     rng = random.Random(20240601)
     con = sqlite3.connect(path)
-    con.executescript(SCHEMA.read_text())
+    for migration in migrations():
+        con.executescript(migration.read_text())
     con.execute(f"PRAGMA user_version = {SCHEMA_VERSION}")
-    con.execute("INSERT INTO sweeps VALUES (1, 'synthetic-tiny', ?, '2024-06-01T08:00:00Z', "
-                "'2024-06-01T20:30:00Z', 'testhost', 'abc1234', 'Release -O2', 2)", (GRID_TEXT,))
+    # Named columns throughout: later migrations add columns (schema/002_*.sql and on).
+    con.execute("INSERT INTO sweeps (sweep_id, grid_name, grid_text, started_at, finished_at, host, "
+                "git_commit, build_flags, jobs) VALUES (1, 'synthetic-tiny', ?, "
+                "'2024-06-01T08:00:00Z', '2024-06-01T20:30:00Z', 'testhost', 'abc1234', "
+                "'Release -O2', 2)", (GRID_TEXT,))
     for run in grid():
         sim = simulate(run, rng)
         con.execute(
-            "INSERT INTO runs VALUES (?,1,?,?,?,?,?,?,500,1.4,0.01,1e4,2857.142857,0.001,0.2,40,"
+            "INSERT INTO runs (run_key, sweep_id, protocol, phi, mu, gamma0, theta0, seed, "
+            "particles, radius_ratio, stokes, kn, kt, h_in, h_out, preshear_strain, min_strain, "
+            "max_strain, target_error, integrator, dt, dt_halvings, model_version, params_json, "
+            "status, attempts, error, steps, strain, wall_seconds, started_at, finished_at) "
+            "VALUES (?,1,?,?,?,?,?,?,500,1.4,0.01,1e4,2857.142857,0.001,0.2,40,"
             "300,300,NULL,'explicit',?,0,'hlgd-1',?,'done',1,NULL,?,?,?,"
             "'2024-06-01T08:00:00Z','2024-06-01T09:00:00Z')",
             (run.run_key, run.protocol, run.phi, run.mu, run.gamma0, run.theta0, run.seed,
              sim["dt"], run.params_json, sim["steps"], sim["strain"], sim["wall"]))
         r = sim["result"]
-        values = [run.run_key]
-        for q in ("eta_prime", "eta_prime_hydro", "eta_prime_contact", "eta_dprime",
-                  "eta_dprime_hydro", "eta_dprime_contact", "eta_star", "eta_star_hydro",
-                  "eta_star_contact", "N1", "N1_hydro", "N1_contact", "N2", "N2_hydro",
-                  "N2_contact", "Z", "D_eff", "D_x", "D_y", "D_z"):
+        columns, values = ["run_key"], [run.run_key]
+        for q in RESULT_QUANTITIES:
+            columns += [q, q + "_err"]
             values += list(r[q])
+        columns += ["msd_slope", "transient_cycles", "cycles"]
         values += [sim["msd_slope"], TRANSIENT_CYCLES, sim["n_cycles"] - TRANSIENT_CYCLES]
-        con.execute(f"INSERT INTO results VALUES ({','.join('?' * len(values))})", values)
-        con.executemany(f"INSERT INTO cycles VALUES ({','.join('?' * 22)})", sim["cycles"])
-        con.executemany("INSERT INTO msd VALUES (?,?,?,?,?,?,?)", sim["msd"])
+        insert(con, "results", columns, [values])
+        insert(con, "cycles", CYCLE_COLUMNS, sim["cycles"])
+        insert(con, "msd", ("run_key", "lag", "strain", "msd", "msd_x", "msd_y", "msd_z"), sim["msd"])
         if run.key() in GOFR_RUNS:
-            con.executemany("INSERT INTO gofr VALUES (?,?,?,?,?,?)", gofr_rows(run, rng))
-    con.executemany(f"INSERT INTO convergence VALUES ({','.join('?' * 17)})", convergence_rows())
+            insert(con, "gofr", ("run_key", "h_lo", "h_hi", "theta_lo", "theta_hi", "g"),
+                   gofr_rows(run, rng))
+    insert(con, "convergence", CONVERGENCE_COLUMNS, convergence_rows())
     con.commit()
     con.close()
 

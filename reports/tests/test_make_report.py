@@ -241,7 +241,7 @@ class VersionCase(unittest.TestCase):
             result = run_report(db, pathlib.Path(tmp) / "report")
             self.assertNotEqual(result.returncode, 0)
             self.assertIn("schema version 99", result.stderr)
-            self.assertIn("supports schema version 1", result.stderr)
+            self.assertIn(f"supports schema version {synthetic_sweep.SCHEMA_VERSION}", result.stderr)
             self.assertFalse((pathlib.Path(tmp) / "report" / "index.md").exists())
 
 
