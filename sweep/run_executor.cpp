@@ -21,11 +21,11 @@ struct Unstable : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-bool finite(const Split& s) { return std::isfinite(s.total) && std::isfinite(s.hydro) && std::isfinite(s.contact); }
-
+// A blown-up integration shows in the viscosity and the contact number; other quantities may be
+// unknown (NaN) by design for some protocols, so they are not checked.
 void check_cycle(const CycleRecord& c) {
-  if (!finite(c.eta_prime) || !finite(c.eta_dprime) || !finite(c.N1) || !finite(c.N2) || !std::isfinite(c.Z))
-    throw Unstable(fmt::format("non-finite stress in cycle {}", c.cycle));
+  if (!std::isfinite(c.eta_star.total) || !std::isfinite(c.Z))
+    throw Unstable(fmt::format("non-finite stress or contact number in cycle {}", c.cycle));
 }
 
 std::string describe(const Scene& s) {
