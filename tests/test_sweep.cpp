@@ -431,7 +431,8 @@ TEST_CASE("a corrupted checkpoint (flipped byte, truncated file) is reported and
 }
 
 TEST_CASE("failing runs are recorded with their reason, unstable ones retried with a halved dt", "[sweep][failure]") {
-  // dt = 0.01 runs; dt = 0.1 blows up and succeeds at 0.05; dt = 1 blows up at 0.5 too.
+  // dt = 0.01 runs; dt = 0.1 blows up (in the pre-shear, or in the measurement when there is no
+  // pre-shear) and succeeds at 0.05; dt = 1 blows up at 0.5 too.
   const fs::path grid = scratch() / "fragile.toml";
   write_file(grid, R"(
 [scene]
@@ -445,6 +446,10 @@ gamma0 = 0.25
 protocol = "os"
 [axes]
 dt = [0.01, 0.1, 1.0]
+[[subgrid]]
+[[subgrid]]
+preshear_strain = 0
+dt = 0.1
 [sweep]
 max_dt_halvings = 1
 )");
@@ -453,10 +458,10 @@ max_dt_halvings = 1
   INFO(o.out << o.err);
   CHECK(o.code == 3);
   CHECK_THAT(o.err, Catch::Contains("1 runs failed") && Catch::Contains("--retry-failed"));
-  CHECK(count(db, "SELECT count(*) FROM runs WHERE status = 'done'") == 2);
+  CHECK(count(db, "SELECT count(*) FROM runs WHERE status = 'done'") == 3);
   CHECK(dump(db, "SELECT status, dt_halvings, attempts FROM runs WHERE params_json LIKE '%\"dt\":0.10000%'") ==
-        std::vector<std::string>{"status=done dt_halvings=1 attempts=2 "});
-  CHECK(count(db, "SELECT count(*) FROM runs WHERE params_json LIKE '%\"dt\":0.10000%' AND dt < 0.051 AND dt > 0.049") == 1);
+        std::vector<std::string>(2, "status=done dt_halvings=1 attempts=2 "));
+  CHECK(count(db, "SELECT count(*) FROM runs WHERE params_json LIKE '%\"dt\":0.10000%' AND dt < 0.051 AND dt > 0.049") == 2);
   const auto failed = dump(db, "SELECT run_key, dt_halvings, attempts, error FROM runs WHERE status = 'failed'");
   REQUIRE(failed.size() == 1);
   CHECK_THAT(failed[0], Catch::Contains("dt_halvings=1 attempts=2") && Catch::Contains("overlap"));
@@ -464,7 +469,7 @@ max_dt_halvings = 1
 
   const Outcome status = run({"status", "--db", db.string()}, "fragile-status");
   CHECK(status.code == 0);
-  CHECK_THAT(status.out, Catch::Contains("2 done") && Catch::Contains("1 failed") && Catch::Contains(failed_key) &&
+  CHECK_THAT(status.out, Catch::Contains("3 done") && Catch::Contains("1 failed") && Catch::Contains(failed_key) &&
                              Catch::Contains("overlap"));
 
   const Outcome again = run(sweep_args(grid, db), "fragile-again");
