@@ -1,0 +1,242 @@
+// Lees-Edwards geometry (DESIGN.md §1-2): minimum images, wrapping and the cell-list pair search
+// against brute force over explicit images, for any strain vector including large accumulated
+// strains.
+#include <catch2/catch.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+#include <set>
+#include <utility>
+
+#include "engine/box.hpp"
+#include "engine/neighbours.hpp"
+#include "engine/state.hpp"
+
+using namespace shearfarm;
+
+namespace {
+
+// The image of j nearest to i by explicit search: r_j - r_i - kz (shift_x, shift_y, L) - kx L ex
+// - ky L ey over |kx|, |ky|, |kz| <= 3 (|shift| <= L/2, so a z image needs at most |kx| = 2 to
+// come back over i: the range covers every candidate within L of i).
+struct Brute {
+  Vec3 r;
+  double d;
+  int kz;
+};
+Brute brute_min_image(const Box& b, const Vec3& ri, const Vec3& rj) {
+  Brute best{Vec3::Zero(), 1e300, 0};
+  for (int kz = -3; kz <= 3; ++kz)
+    for (int kx = -3; kx <= 3; ++kx)
+      for (int ky = -3; ky <= 3; ++ky) {
+        const Vec3 r = rj - ri - kz * Vec3(b.shift_x, b.shift_y, b.L) - kx * Vec3(b.L, 0, 0) - ky * Vec3(0, b.L, 0);
+        const double d = r.norm();
+        if (d < best.d) best = {r, d, kz};
+      }
+  return best;
+}
+
+double random_strain(std::mt19937_64& g) {
+  // Log-uniform magnitudes from 1e-3 to 1e4 with either sign, and exact zero now and then.
+  std::uniform_real_distribution<double> e(-3.0, 4.0), u(0.0, 1.0);
+  if (u(g) < 0.05) return 0.0;
+  const double m = std::pow(10.0, e(g));
+  return u(g) < 0.5 ? -m : m;
+}
+
+}  // namespace
+
+TEST_CASE("Box::min_image is the nearest Lees-Edwards image whenever it is closer than L/2", "[engine][lees-edwards]") {
+  std::mt19937_64 g(21);
+  int checked = 0;
+  for (double L : {7.3, 10.0, 31.7}) {
+    std::uniform_real_distribution<double> in(0.0, L);
+    for (int trial = 0; trial < 400; ++trial) {
+      Box b;
+      b.L = L;
+      b.set_strain(random_strain(g), random_strain(g));
+      // The offsets are the accumulated strain times L reduced to [-L/2, L/2].
+      CHECK(b.shift_x >= -0.5 * L);
+      CHECK(b.shift_x <= 0.5 * L);
+      CHECK(b.shift_y >= -0.5 * L);
+      CHECK(b.shift_y <= 0.5 * L);
+      for (int k = 0; k < 50; ++k) {
+        const Vec3 ri(in(g), in(g), in(g)), rj(in(g), in(g), in(g));
+        const Brute best = brute_min_image(b, ri, rj);
+        if (best.d >= 0.5 * L) continue;   // outside the documented validity
+        int kz = 99;
+        const Vec3 r = b.min_image(ri, rj, kz);
+        ++checked;
+        // Same image: the vectors agree to round-off of coordinates of size L (a different image
+        // would differ by at least L - 2 * (L/2 - d) > 0 in distance, here an O(1) amount).
+        INFO("L " << L << " shift " << b.shift_x << " " << b.shift_y << " brute " << best.r.transpose() << " got "
+                  << r.transpose());
+        REQUIRE((r - best.r).norm() <= 1e-12 * L);
+        CHECK(kz == best.kz);
+        // The kz it reports is the one it used: r + kz (shift, L) - (r_j - r_i) is a whole
+        // lattice translation in x and y.
+        const Vec3 lat = r + kz * Vec3(b.shift_x, b.shift_y, L) - (rj - ri);
+        CHECK(std::abs(lat.z()) <= 1e-12 * L);
+        CHECK(std::abs(lat.x() / L - std::round(lat.x() / L)) <= 1e-12);
+        CHECK(std::abs(lat.y() / L - std::round(lat.y() / L)) <= 1e-12);
+      }
+    }
+  }
+  CHECK(checked > 10000);
+}
+
+TEST_CASE("Box::wrap brings points into [0, L)^3 by a Lees-Edwards lattice translation", "[engine][lees-edwards]") {
+  std::mt19937_64 g(22);
+  for (double L : {7.3, 10.0}) {
+    std::uniform_real_distribution<double> far(-5.0 * L, 6.0 * L), near(-0.2 * L, 1.2 * L), u(0.0, 1.0);
+    for (int trial = 0; trial < 2000; ++trial) {
+      Box b;
+      b.L = L;
+      b.set_strain(random_strain(g), random_strain(g));
+      Vec3 p = u(g) < 0.5 ? Vec3(far(g), far(g), far(g)) : Vec3(near(g), near(g), near(g));
+      const Vec3 original = p;
+      Vec3 off;
+      const int kz = b.wrap(p, off);
+      INFO("L " << L << " original " << original.transpose() << " wrapped " << p.transpose() << " kz " << kz);
+      for (int d = 0; d < 3; ++d) {
+        CHECK(p[d] >= 0.0);
+        CHECK(p[d] < L);
+      }
+      // pos + offset = the original point (to round-off of coordinates up to 6 L).
+      CHECK((p + off - original).norm() <= 1e-13 * 6 * L * 3);
+      // The offset is kz upper images plus whole x, y periods.
+      const Vec3 lat = off - kz * Vec3(b.shift_x, b.shift_y, L);
+      CHECK(std::abs(lat.z()) <= 1e-12 * L);
+      CHECK(std::abs(lat.x() / L - std::round(lat.x() / L)) <= 1e-12);
+      CHECK(std::abs(lat.y() / L - std::round(lat.y() / L)) <= 1e-12);
+      CHECK(kz == static_cast<int>(std::floor(original.z() / L)));
+    }
+  }
+  // Points inside stay put.
+  Box b;
+  b.L = 10;
+  b.set_strain(0.3, -1.7);
+  Vec3 p(1, 2, 3), off;
+  CHECK(b.wrap(p, off) == 0);
+  CHECK(p == Vec3(1, 2, 3));
+  CHECK(off == Vec3::Zero());
+}
+
+TEST_CASE("Box::wrap of a point just below z = 0 applies the Lees-Edwards shift with the z period", "[engine][lees-edwards][bug]") {
+  // z = -tiny: floor(z/L) = -1 and z + L rounds to exactly L; the round-off guard then takes L
+  // off z again, but without the x/y shift, while the returned kz (-1) says that one z period
+  // (with its shift) was crossed. The point ends up displaced by the shift in x and y, and
+  // State::wrap_particle books a crossing and a velocity jump that did not happen.
+  for (double tiny : {1e-300, 1e-17, 4e-16}) {
+    Box b;
+    b.L = 10;
+    b.set_strain(0.3, 0.1);   // shifts 3 and 1
+    const Vec3 original(5.0, 5.0, -tiny);
+    Vec3 p = original, off;
+    const int kz = b.wrap(p, off);
+    INFO("z = " << -tiny << ": wrapped " << p.transpose() << " offset " << off.transpose() << " kz " << kz);
+    CHECK(p.z() >= 0.0);
+    CHECK(p.z() < b.L);
+    CHECK((p + off - original).norm() <= 1e-14);
+    // The decomposition must be consistent: offset = kz (shift_x, shift_y, L) + whole periods.
+    const Vec3 lat = off - kz * Vec3(b.shift_x, b.shift_y, b.L);
+    CHECK(std::abs(lat.z()) <= 1e-12);
+    CHECK(std::abs(lat.x() / b.L - std::round(lat.x() / b.L)) <= 1e-12);
+    // The wrapped point is an image of the original: it is within round-off of one of
+    // (5, 5, 0) or (5 + 3, 5 + 1, 10) modulo whole x, y periods.
+    const Brute nearest = brute_min_image(b, original, p);
+    CHECK(nearest.d <= 1e-14);
+  }
+}
+
+TEST_CASE("State::wrap_particle keeps the unwrapped position and shifts the velocity by the image jump", "[engine][lees-edwards]") {
+  std::mt19937_64 g(23);
+  State s;
+  s.box.L = 10;
+  const int n = 200;
+  std::uniform_real_distribution<double> in(0.0, 10.0), step(-3.0, 3.0), u(0.0, 1.0);
+  s.pos.resize(n);
+  for (auto& p : s.pos) p = Vec3(in(g), in(g), in(g));
+  s.vel.assign(n, Vec3(0.1, 0.2, 0.3));
+  s.spin.assign(n, Vec3::Zero());
+  s.radius.assign(n, 1.0);
+  s.image_offset.assign(n, Vec3::Zero());
+  s.image_z.assign(n, 0);
+  s.nonaffine.assign(n, Vec3::Zero());
+  std::vector<Vec3> unwrapped(n);
+  for (int i = 0; i < n; ++i) unwrapped[i] = s.pos[i];
+  const std::array<double, 2> rate{0.02, -0.05};
+  for (int sweep = 0; sweep < 50; ++sweep) {
+    // The strain moves on (by a large amount now and then). A particle that has crossed z
+    // k times lives in the k-th Lees-Edwards image, which the strain carries along: its
+    // unwrapped position moves by k (d gamma) L in x and y, plus its own displacement.
+    const std::array<double, 2> dg{random_strain(g) * 1e-2, random_strain(g) * 1e-2};
+    s.strain = {s.strain[0] + dg[0], s.strain[1] + dg[1]};
+    s.box.set_strain(s.strain[0], s.strain[1]);
+    for (int i = 0; i < n; ++i) unwrapped[i] += s.image_z[i] * Vec3(dg[0] * 10, dg[1] * 10, 0);
+    for (int i = 0; i < n; ++i) {
+      const Vec3 dx(step(g), step(g), step(g));
+      s.pos[i] += dx;
+      unwrapped[i] += dx;
+      const Vec3 v0 = s.vel[i];
+      const int kz = s.wrap_particle(i, rate);
+      CHECK((s.vel[i] - (v0 - kz * Vec3(rate[0] * 10, rate[1] * 10, 0))).norm() <= 1e-15);
+      for (int d = 0; d < 3; ++d) {
+        CHECK(s.pos[i][d] >= 0.0);
+        CHECK(s.pos[i][d] < 10.0);
+      }
+    }
+    double worst = 0;
+    for (int i = 0; i < n; ++i) worst = std::max(worst, (s.unwrapped(i) - unwrapped[i]).norm());
+    // Round-off: coordinates and offsets up to |strain| L ~ 1e3 after the large strains.
+    double scale = 10.0 * (1.0 + std::abs(s.strain[0]) + std::abs(s.strain[1]));
+    CHECK(worst <= 1e-12 * scale * (sweep + 1));
+  }
+}
+
+TEST_CASE("NeighbourList::pairs_within finds exactly the pairs of a brute-force search", "[engine][lees-edwards][neighbours]") {
+  std::mt19937_64 g(24);
+  for (double L : {9.0, 14.0, 25.0}) {
+    for (int trial = 0; trial < 12; ++trial) {
+      State s;
+      s.box.L = L;
+      const int n = static_cast<int>(0.3 * L * L * L / 4.0);   // a few hundred to a few thousand
+      std::uniform_real_distribution<double> in(0.0, L), u(0.0, 1.0);
+      s.pos.resize(n);
+      for (auto& p : s.pos) {
+        p = Vec3(in(g), in(g), in(g));
+        // Some points right at the faces, where cells and images meet.
+        for (int d = 0; d < 3; ++d)
+          if (u(g) < 0.05) p[d] = u(g) < 0.5 ? 0.0 : std::nextafter(L, 0.0);
+      }
+      s.radius.resize(n);
+      for (auto& a : s.radius) a = u(g) < 0.5 ? 1.0 : 1.4;
+      s.strain = {random_strain(g), random_strain(g)};
+      s.box.set_strain(s.strain[0], s.strain[1]);
+      for (double cutoff : {0.0, 0.2, 0.45, 1.0}) {
+        if (2 * 1.4 + cutoff >= 0.5 * L) continue;   // documented limit of pairs_within
+        const auto found = NeighbourList::pairs_within(s, cutoff);
+        std::set<std::pair<int, int>> expect;
+        for (int i = 0; i < n; ++i)
+          for (int j = i + 1; j < n; ++j) {
+            int kz;
+            const double lim = s.radius[i] + s.radius[j] + cutoff;
+            if (s.box.min_image(s.pos[i], s.pos[j], kz).squaredNorm() < lim * lim) expect.insert({i, j});
+          }
+        std::set<std::pair<int, int>> got;
+        bool ordered = true;
+        for (std::size_t m = 0; m < found.size(); ++m) {
+          got.insert({found[m].i, found[m].j});
+          if (found[m].i >= found[m].j) ordered = false;
+          if (m > 0 && !(found[m - 1].i < found[m].i || (found[m - 1].i == found[m].i && found[m - 1].j < found[m].j)))
+            ordered = false;
+        }
+        INFO("L " << L << " n " << n << " strain " << s.strain[0] << " " << s.strain[1] << " cutoff " << cutoff);
+        CHECK(found.size() == got.size());   // no duplicates
+        CHECK(got == expect);
+        CHECK(ordered);                       // sorted by (i, j), i < j
+      }
+    }
+  }
+}
