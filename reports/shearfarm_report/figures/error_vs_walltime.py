@@ -34,6 +34,8 @@ def draw(rows):
         ax.plot([], [], color=style.protocol_colour(p), label=protocols.NAMES[p])
     ax.set_xscale("log")
     ax.set_yscale("log")
+    style.plain_log_ticks(ax, "x")
+    style.plain_log_ticks(ax, "y")
     ax.set_xlabel("wall time $t$ [s]")
     ax.set_ylabel(r"relative standard error of $\eta_r^*$")
     ax.grid(True, which="major", alpha=0.25, linewidth=0.6)

@@ -135,9 +135,17 @@ def panel_grid(nrows, ncols, width=3.6, height=3.0, **kw):
 PLAIN = FuncFormatter(lambda v, _: f"{v:g}")
 
 
-def plain_log_ticks(ax, which="y", decades_for_minor=0.8):
-    """0.1, 1, 10 rather than 10^-1 on a log axis of a few decades; label the minor ticks too
-    when the axis spans less than `decades_for_minor` (else it would show no number at all)."""
+def _mantissa(v):
+    return round(v / 10 ** math.floor(math.log10(v) + 1e-9), 6) if v > 0 else 0
+
+
+# Minor ticks labelled at 2 and 5 only: enough numbers to read a value, not a crowd.
+SOME_MINOR = FuncFormatter(lambda v, _: f"{v:g}" if _mantissa(v) in (2.0, 5.0) else "")
+
+
+def plain_log_ticks(ax, which="y"):
+    """0.1, 1, 10 rather than 10^-1 on a log axis of up to four decades; on an axis of less than
+    two decades label some minor ticks too (else it may show one number or none)."""
     lo, hi = ax.get_ylim() if which == "y" else ax.get_xlim()   # get_*lim applies autoscaling
     axis = ax.yaxis if which == "y" else ax.xaxis
     if lo <= 0 or hi <= 0:
@@ -146,7 +154,7 @@ def plain_log_ticks(ax, which="y", decades_for_minor=0.8):
     if span > 4:
         return
     axis.set_major_formatter(PLAIN)
-    axis.set_minor_formatter(PLAIN if span < decades_for_minor else NullFormatter())
+    axis.set_minor_formatter(PLAIN if span < 0.7 else SOME_MINOR if span < 2 else NullFormatter())
 
 
 def log_gamma0_axis(ax, label=True):
