@@ -309,14 +309,17 @@ TEST_CASE("the sweep's rows equal `shearfarm run --json` of the same scenes", "[
     INFO(key << " " << o.err);
     REQUIRE(o.code == 0);
     const auto j = nlohmann::json::parse(read_file(json_out));
+    std::string different;   // the columns whose value is not bit for bit the same
     for (int k = 1; k < n - 1; ++k) {
       const std::string name = sqlite3_column_name(st, k);
-      INFO(key << " " << params["protocol"] << " column " << name);
       REQUIRE(j.contains(name));
-      if (j[name].is_null()) CHECK(sqlite3_column_type(st, k) == SQLITE_NULL);
-      else if (j[name].is_number_integer()) CHECK(sqlite3_column_int64(st, k) == j[name].get<long long>());
-      else CHECK(sqlite3_column_double(st, k) == j[name].get<double>());
+      const bool same = j[name].is_null()             ? sqlite3_column_type(st, k) == SQLITE_NULL
+                        : j[name].is_number_integer() ? sqlite3_column_int64(st, k) == j[name].get<long long>()
+                                                      : sqlite3_column_double(st, k) == j[name].get<double>();
+      if (!same) different += " " + name;
     }
+    INFO(key << " " << params["protocol"] << ": columns that differ:" << different);
+    CHECK(different.empty());
     ++runs;
   }
   sqlite3_finalize(st);
