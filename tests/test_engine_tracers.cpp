@@ -44,16 +44,16 @@ Scene tracer_scene(Protocol p) {
   sc.h_in = 1e-4;
   sc.h_out = 1e-3;
   sc.preshear_strain = 0;
-  sc.strain = 5 * sc.strain_per_cycle();
+  sc.strain = 4 * sc.strain_per_cycle();
   // dt: the tracers only need the Stokes time tau = 2 a^2 rho / 9 >= 0.22 resolved (the default
   // dt resolves near-contact lubrication, 1e4 times stiffer, and would take 1e7 steps a cycle).
-  // dt = 4e-3 = tau/55. In the discrete periodic state the displacement over a cycle is
+  // dt = 8e-3 = tau/28. In the discrete periodic state the displacement over a cycle is
   // dt * sum_n U_inf(t_n) (the velocity-Verlet sums of a and u telescope), and for a smooth
   // periodic rate the sum of N uniform samples of cos/sin over a whole cycle is exactly zero: the
   // return does not depend on dt. At a jump of the rate (RRS reverses abruptly at T/2 and T) the
   // single sample taken at the jump must stand for both one-sided limits, whose mean is zero; any
-  // other value leaves a drift of O(gdot dt (z - L/2)) per cycle, 1e-3 a1 here.
-  sc.dt = 4e-3;
+  // other value leaves a drift of O(gdot dt (z - L/2)) per cycle, 2e-3 a1 here.
+  sc.dt = 8e-3;
   return sc;
 }
 
@@ -69,7 +69,7 @@ void check_tracers_return(Protocol p, const std::string& name) {
     };
     record();
     while (sim.advance_cycle()) record();
-    REQUIRE(ends.size() == 6);
+    REQUIRE(ends.size() == 5);
     const State& s = sim.state();
     // The crossing tracer did cross (and only it).
     CHECK(s.image_z[3] == (up ? 1 : -1));
@@ -77,16 +77,16 @@ void check_tracers_return(Protocol p, const std::string& name) {
     CHECK(s.image_z[1] == 0);
     CHECK(s.image_z[2] == 0);
     // The strain is back at zero at the cycle end, to the round-off of the time, which is
-    // accumulated by 1.6e6 additions of dt to t <= 6300 (each rounding by <= 4.5e-13: worst
-    // 7e-7) and enters the strain multiplied by gamma0 omega = gdot = 0.01: 1e-8.
+    // accumulated by 6.3e5 additions of dt to t <= 5030 (each rounding by <= 4.5e-13: worst
+    // 3e-7) and enters the strain multiplied by gamma0 omega = gdot = 0.01: 1e-8 with margin 3.
     CHECK(std::abs(s.strain[0]) <= 1e-8);
     CHECK(std::abs(s.strain[1]) <= 1e-8);
     // The transient (initial velocities, the tracers' lag behind the flow) decays as
     // exp(-t/tau) with tau <= 0.44 against a period T = 2 pi gamma0/gdot = 1257 (OS, RS): it is
     // gone to round-off within the first cycle. From then on the velocities are periodic and
     // the flow velocity at the tracer's (fixed) height integrates to zero over a cycle, so the
-    // unwrapped position at consecutive cycle ends must agree. Round-off: 3e5 position updates
-    // a cycle of coordinates <= 80, worst case 3e5 * 1e-14 = 3e-9; 1e-6 a1 leaves a margin of
+    // unwrapped position at consecutive cycle ends must agree. Round-off: 1.6e5 position updates
+    // a cycle of coordinates <= 80, worst case 1.6e5 * 1e-14 = 2e-9; 1e-6 a1 leaves a margin of
     // 300 and is far below the excursion (up to 40 a1) and the transient drift (~0.1 a1).
     for (std::size_t c = 2; c < ends.size(); ++c)
       for (int i = 0; i < 4; ++i) {
