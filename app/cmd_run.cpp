@@ -17,7 +17,7 @@ namespace {
 
 struct RunOptions {
   std::string protocol = "os";
-  std::string integrator = to_string(IntegratorKind::explicit_verlet);
+  std::string integrator = to_string(Scene{}.integrator);
   double theta0 = std::numeric_limits<double>::quiet_NaN();
   double dt = std::numeric_limits<double>::quiet_NaN();
   double target_error = std::numeric_limits<double>::quiet_NaN();

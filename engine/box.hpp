@@ -27,34 +27,44 @@ struct Box {
   // Exact whenever the true minimum distance is below L/2.
   Vec3 min_image(const Vec3& ri, const Vec3& rj, int& k_z) const {
     Vec3 r = rj - ri;
-    const double kz = std::nearbyint(r.z() / L);
+    const double inv = 1.0 / L;
+    const int kz = nearest(r.z() * inv);
     r.x() -= kz * shift_x;
     r.y() -= kz * shift_y;
     r.z() -= kz * L;
-    r.x() -= L * std::nearbyint(r.x() / L);
-    r.y() -= L * std::nearbyint(r.y() / L);
-    k_z = static_cast<int>(kz);
+    r.x() -= L * nearest(r.x() * inv);
+    r.y() -= L * nearest(r.y() * inv);
+    k_z = kz;
     return r;
   }
+
+  // Nearest integer of a small argument by truncation, which every x86-64 has as one
+  // instruction (nearbyint/floor need SSE4.1 to inline); ties are immaterial here.
+  static int nearest(double x) { return static_cast<int>(x + (x >= 0.0 ? 0.5 : -0.5)); }
 
   // Brings r back into [0, L)^3 applying the Lees-Edwards rule when z leaves the box. Returns the
   // number of z crossings (+1 upward); offset receives what was subtracted from r.
   int wrap(Vec3& r, Vec3& offset) const {
     offset.setZero();
-    const double kz = std::floor(r.z() / L);
-    if (kz != 0.0) {
+    if (r.x() >= 0.0 && r.x() < L && r.y() >= 0.0 && r.y() < L && r.z() >= 0.0 && r.z() < L) return 0;
+    int kz = static_cast<int>(std::floor(r.z() / L));
+    double z = r.z() - kz * L;
+    // Round-off can leave z = L (from a tiny negative z): count that as one more image.
+    if (z >= L) { z -= L; ++kz; }
+    if (kz != 0) {
       offset = Vec3(kz * shift_x, kz * shift_y, kz * L);
-      r -= offset;
+      r.x() -= offset.x();
+      r.y() -= offset.y();
     }
-    const double kx = std::floor(r.x() / L), ky = std::floor(r.y() / L);
-    offset.x() += kx * L;
-    offset.y() += ky * L;
-    r.x() -= kx * L;
-    r.y() -= ky * L;
-    // Guard the half-open interval against round-off (r = L after subtraction).
-    for (int d = 0; d < 3; ++d)
-      if (r[d] >= L) { r[d] -= L; offset[d] += L; }
-    return static_cast<int>(kz);
+    r.z() = z;   // the tiny negative z of the round-off case is itself an image of 0
+    for (int d = 0; d < 2; ++d) {
+      double k = std::floor(r[d] / L);
+      double v = r[d] - k * L;
+      if (v >= L) { v -= L; k += 1.0; }
+      offset[d] += k * L;
+      r[d] = v;
+    }
+    return kz;
   }
 
   double volume() const { return L * L * L; }

@@ -38,7 +38,12 @@ class ExplicitVerlet final : public Integrator {
     State& s = ctx.state;
     ctx.neighbours.update(s, true);
     const ShearState sh = ctx.protocol.at(s.time);
+    // Forces of the current state only: the tangential springs must not change here (projection
+    // and capping happen within steps), so that a phase start or a reused pre-shear state
+    // continues bit for bit.
+    const std::vector<Vec3> springs = ctx.neighbours.springs();
     ctx.forces.compute(s, s.vel, s.spin, sh, ctx.neighbours, 0.0, ForceMode::all, out_, nullptr, ctx.step);
+    ctx.neighbours.springs() = springs;
     accelerations(ctx, acc_, ang_);
   }
 

@@ -62,7 +62,7 @@ struct Lubrication {
 
   // Force on i (on j: -F) and torques on i and j, for relative velocity v = u_i - u_j.
   template <bool Rotation>
-  static void apply(const Resistance& r, const Vec3& n, const Vec3& v, const Vec3& wi, const Vec3& wj,
+  [[gnu::always_inline]] static inline void apply(const Resistance& r, const Vec3& n, const Vec3& v, const Vec3& wi, const Vec3& wj,
                     Vec3& Fi, Vec3& Ti, Vec3& Tj) {
     const double vn = n.dot(v);
     const Vec3 vt = v - vn * n;

@@ -1,7 +1,241 @@
+// Implicit hydrodynamics: drag and the full pairwise lubrication resistance are taken at the
+// new velocity, contacts explicitly (DESIGN.md §1; the velocity-linear part comes from
+// ForceModel as ResistancePair records). In non-affine variables u~ = u - U_inf(x), w~ = w - W_inf:
+//   (M/dt + R_drag + R_lub(x^n)) U~(n+1) = M/dt U~old + F_contact(x^n) + F_lub,imposed(x^n)
+// where F_lub,imposed is the lubrication force of the imposed relative motion (-g r_z, W_inf)
+// and U~old = U(n) - U_inf(x^n, t^{n+1}). Positions then advance with the exact affine strain
+// increment plus dt u~. The inertialess limit (St -> 0) drops M/dt: R U~ = F, the resistance
+// formulation of Stokesian-dynamics-type codes. Solved by conjugate gradients, matrix-free,
+// warm-started from the previous step, with a block-Jacobi preconditioner: each particle's 6x6
+// diagonal block (drag plus the resistances of all its lubricating neighbours, which near
+// contact exceed the drag a thousandfold) carries most of the stiffness, so scaling by its
+// inverse leaves a well-conditioned coupling between neighbours.
+#include <cmath>
+#include <string>
+
+#include <Eigen/Cholesky>
+#include <Eigen/Core>
+
 #include "engine/integrator.hpp"
 
 namespace shearfarm {
-std::unique_ptr<Integrator> make_implicit(bool inertialess) {
-  throw InputError(std::string("integrator ") + (inertialess ? "inertialess" : "implicit") + " is not available yet: allowed explicit");
+
+namespace {
+
+using Mat6 = Eigen::Matrix<double, 6, 6>;
+using Vec6 = Eigen::Matrix<double, 6, 1>;
+
+Mat3 cross_matrix(const Vec3& n) {
+  Mat3 c;
+  c << 0, -n.z(), n.y(), n.z(), 0, -n.x(), -n.y(), n.x(), 0;
+  return c;
 }
+
+class Implicit final : public Integrator {
+ public:
+  explicit Implicit(bool inertialess) : inertialess_(inertialess) {}
+
+  void start(StepContext& ctx) override {
+    // The warm start comes from the state alone (its non-affine velocities), so that a phase
+    // start or a reused pre-shear state continues bit for bit.
+    State& s = ctx.state;
+    ctx.neighbours.update(s, true);
+    const int n = s.size();
+    const ShearState sh = ctx.protocol.at(s.time);
+    const Vec3 w_inf = ForceModel::flow_spin(sh);
+    guess_ = Eigen::VectorXd::Zero(6 * n);
+    for (int i = 0; i < n; ++i) {
+      guess_.segment<3>(6 * i) = s.vel[i] - ForceModel::flow_velocity(sh, s.pos[i].z(), s.box.L);
+      if (ctx.forces.rotation()) guess_.segment<3>(6 * i + 3) = s.spin[i] - w_inf;
+    }
+  }
+
+  StepStress step(StepContext& ctx) override {
+    State& s = ctx.state;
+    const int n = s.size();
+    const double dt = ctx.dt;
+    const double L = s.box.L;
+    const bool rot = ctx.forces.rotation();
+    const ShearState sh0 = ctx.protocol.at(s.time);
+    const double t1 = s.time + dt;
+    const ShearState sh1 = ctx.protocol.at(t1);
+    const Vec3 w_inf = ForceModel::flow_spin(sh1);
+
+    ctx.neighbours.update(s);
+    // Contacts at x^n; tangential springs advance with the slip of the current velocities.
+    ctx.forces.compute(s, s.vel, s.spin, sh1, ctx.neighbours, dt, ForceMode::contacts_and_record, out_, &pairs_, ctx.step);
+
+    // Right-hand side and the diagonal blocks.
+    b_.setZero(6 * n);
+    diag_.resize(n);
+    mass_.resize(n);
+    for (int i = 0; i < n; ++i) {
+      const double a = s.radius[i];
+      const double m = 4.0 / 3.0 * defaults::pi * a * a * a * ctx.density;
+      const double inert = 0.4 * m * a * a;
+      const double mt = inertialess_ ? 0.0 : m / dt, mr = inertialess_ ? 0.0 : inert / dt;
+      mass_[i] = {mt, mr};
+      Mat6& d = diag_[i];
+      d.setZero();
+      d.topLeftCorner<3, 3>().diagonal().setConstant(mt + 6.0 * defaults::pi * a);
+      d.bottomRightCorner<3, 3>().diagonal().setConstant(mr + (rot ? 8.0 * defaults::pi * a * a * a : 1.0));
+      const Vec3 u_old = s.vel[i] - ForceModel::flow_velocity(sh1, s.pos[i].z(), L);
+      const Vec3 w_old = rot ? Vec3(s.spin[i] - w_inf) : Vec3::Zero();
+      b_.segment<3>(6 * i) = mt * u_old + out_.force[i];
+      b_.segment<3>(6 * i + 3) = rot ? Vec3(mr * w_old + out_.torque[i]) : Vec3::Zero();
+    }
+    for (const ResistancePair& p : pairs_) {
+      // Imposed relative motion of the pair: -g r_z in the plane, and the fluid spin.
+      const Vec3 c(-sh1.rate[0] * p.r.z(), -sh1.rate[1] * p.r.z(), 0.0);
+      Vec3 Fi, Ti = Vec3::Zero(), Tj = Vec3::Zero();
+      if (rot) Lubrication::apply<true>(p.res, p.n, c, w_inf, w_inf, Fi, Ti, Tj);
+      else Lubrication::apply<false>(p.res, p.n, c, w_inf, w_inf, Fi, Ti, Tj);
+      b_.segment<3>(6 * p.i) += Fi;
+      b_.segment<3>(6 * p.j) -= Fi;
+      if (rot) {
+        b_.segment<3>(6 * p.i + 3) += Ti;
+        b_.segment<3>(6 * p.j + 3) += Tj;
+      }
+      add_diagonal(p, rot);
+    }
+    // Invert the blocks once per step.
+    inv_.resize(n);
+    for (int i = 0; i < n; ++i) inv_[i] = diag_[i].inverse();
+
+    solve(ctx, rot);
+
+    // Advance positions: exact affine strain increment plus the non-affine motion.
+    dx_.resize(n);
+    const double dgx = sh1.strain[0] - sh0.strain[0], dgy = sh1.strain[1] - sh0.strain[1];
+    for (int i = 0; i < n; ++i) {
+      const double zc = s.pos[i].z() - 0.5 * L;
+      dx_[i] = dt * Vec3(guess_.segment<3>(6 * i)) + Vec3(dgx * zc, dgy * zc, 0.0);
+    }
+    // Lubrication stress of the new velocities on the configuration they were solved on.
+    Mat3 sl = Mat3::Zero();
+    for (const ResistancePair& p : pairs_) {
+      const Vec3 v = Vec3(guess_.segment<3>(6 * p.i)) - Vec3(guess_.segment<3>(6 * p.j)) +
+                     Vec3(-sh1.rate[0] * p.r.z(), -sh1.rate[1] * p.r.z(), 0.0);
+      const Vec3 wi = rot ? Vec3(Vec3(guess_.segment<3>(6 * p.i + 3)) + w_inf) : Vec3::Zero();
+      const Vec3 wj = rot ? Vec3(Vec3(guess_.segment<3>(6 * p.j + 3)) + w_inf) : Vec3::Zero();
+      Vec3 Fi, Ti, Tj;
+      if (rot) Lubrication::apply<true>(p.res, p.n, v, wi, wj, Fi, Ti, Tj);
+      else Lubrication::apply<false>(p.res, p.n, v, wi, wj, Fi, Ti, Tj);
+      sl.noalias() += Fi * p.r.transpose();
+    }
+    const StepStress stress{sl / s.box.volume(), out_.stress_contact, out_.contacts};
+
+    move_particles(ctx, dx_, sh0, sh1, t1, kz_);
+    for (int i = 0; i < n; ++i) {
+      s.vel[i] = Vec3(guess_.segment<3>(6 * i)) + ForceModel::flow_velocity(sh1, s.pos[i].z(), L);
+      s.spin[i] = rot ? Vec3(Vec3(guess_.segment<3>(6 * i + 3)) + w_inf) : Vec3::Zero();
+    }
+    return stress;
+  }
+
+  void save(Writer& w) const override {
+    std::vector<double> g(guess_.data(), guess_.data() + guess_.size());
+    w.pods(g);
+  }
+  void load(Reader& r) override {
+    std::vector<double> g;
+    r.pods(g);
+    guess_ = Eigen::Map<Eigen::VectorXd>(g.data(), static_cast<Eigen::Index>(g.size()));
+  }
+
+ private:
+  void add_diagonal(const ResistancePair& p, bool rot) {
+    const Mat3 nn = p.n * p.n.transpose();
+    const Mat3 pt = Mat3::Identity() - nn;
+    const Mat3 uu = p.res.xa * nn + p.res.ya * pt;
+    diag_[p.i].topLeftCorner<3, 3>() += uu;
+    diag_[p.j].topLeftCorner<3, 3>() += uu;
+    if (rot) {
+      const Mat3 cx = cross_matrix(p.n);
+      // F_i = ... - Y^B_ii [n]x w_i: R_{u_i w_i} = Y^B_ii [n]x; for j, R_{u_j w_j} = -Y^B_ji [n]x.
+      diag_[p.i].topRightCorner<3, 3>() += p.res.yb_ii * cx;
+      diag_[p.i].bottomLeftCorner<3, 3>() += (p.res.yb_ii * cx).transpose();
+      diag_[p.j].topRightCorner<3, 3>() -= p.res.yb_ji * cx;
+      diag_[p.j].bottomLeftCorner<3, 3>() -= (p.res.yb_ji * cx).transpose();
+      diag_[p.i].bottomRightCorner<3, 3>() += p.res.yc_ii * pt;
+      diag_[p.j].bottomRightCorner<3, 3>() += p.res.yc_jj * pt;
+    }
+  }
+
+  // y = A x, A = M/dt + drag + R_lub (R_lub x is minus the lubrication force of velocities x).
+  void apply_operator(const StepContext& ctx, const Eigen::VectorXd& x, Eigen::VectorXd& y, bool rot) const {
+    const State& s = ctx.state;
+    const int n = s.size();
+    y.resize(6 * n);
+    for (int i = 0; i < n; ++i) {
+      const double a = s.radius[i];
+      y.segment<3>(6 * i) = (mass_[i][0] + 6.0 * defaults::pi * a) * x.segment<3>(6 * i);
+      y.segment<3>(6 * i + 3) = (mass_[i][1] + (rot ? 8.0 * defaults::pi * a * a * a : 1.0)) * x.segment<3>(6 * i + 3);
+    }
+    for (const ResistancePair& p : pairs_) {
+      const Vec3 v = Vec3(x.segment<3>(6 * p.i)) - Vec3(x.segment<3>(6 * p.j));
+      Vec3 Fi, Ti, Tj;
+      if (rot) {
+        Lubrication::apply<true>(p.res, p.n, v, Vec3(x.segment<3>(6 * p.i + 3)), Vec3(x.segment<3>(6 * p.j + 3)), Fi, Ti, Tj);
+        y.segment<3>(6 * p.i + 3) -= Ti;
+        y.segment<3>(6 * p.j + 3) -= Tj;
+      } else {
+        Lubrication::apply<false>(p.res, p.n, v, Vec3::Zero(), Vec3::Zero(), Fi, Ti, Tj);
+      }
+      y.segment<3>(6 * p.i) -= Fi;
+      y.segment<3>(6 * p.j) += Fi;
+    }
+  }
+
+  void precondition(const Eigen::VectorXd& r, Eigen::VectorXd& z) const {
+    z.resize(r.size());
+    for (std::size_t i = 0; i < inv_.size(); ++i) z.segment<6>(6 * i) = inv_[i] * r.segment<6>(6 * i);
+  }
+
+  void solve(const StepContext& ctx, bool rot) {
+    const int n = ctx.state.size();
+    if (guess_.size() != 6 * n) guess_ = Eigen::VectorXd::Zero(6 * n);
+    Eigen::VectorXd& x = guess_;
+    apply_operator(ctx, x, ax_, rot);
+    r_ = b_ - ax_;
+    const double bnorm = std::max(b_.norm(), 1e-300);
+    precondition(r_, z_);
+    p_ = z_;
+    double rz = r_.dot(z_);
+    for (iterations_ = 0; iterations_ < max_iterations_; ++iterations_) {
+      if (r_.norm() <= tolerance_ * bnorm) return;
+      apply_operator(ctx, p_, ax_, rot);
+      const double pap = p_.dot(ax_);
+      if (!(pap > 0)) break;
+      const double alpha = rz / pap;
+      x.noalias() += alpha * p_;
+      r_.noalias() -= alpha * ax_;
+      precondition(r_, z_);
+      const double rz_new = r_.dot(z_);
+      p_ = z_ + (rz_new / rz) * p_;
+      rz = rz_new;
+    }
+    if (r_.norm() <= tolerance_ * bnorm) return;
+    throw InstabilityError("implicit solver did not converge: relative residual " + std::to_string(r_.norm() / bnorm) +
+                           " after " + std::to_string(iterations_) + " iterations at step " + std::to_string(ctx.step) +
+                           ", strain (" + std::to_string(ctx.state.strain[0]) + ", " + std::to_string(ctx.state.strain[1]) + ")");
+  }
+
+  bool inertialess_;
+  static constexpr double tolerance_ = 1e-6;
+  static constexpr int max_iterations_ = 500;
+  int iterations_ = 0;
+  ForceResult out_;
+  std::vector<ResistancePair> pairs_;
+  std::vector<Mat6, Eigen::aligned_allocator<Mat6>> diag_, inv_;
+  std::vector<std::array<double, 2>> mass_;
+  Eigen::VectorXd guess_, b_, r_, z_, p_, ax_;
+  std::vector<Vec3> dx_;
+  std::vector<int> kz_;
+};
+
+}  // namespace
+
+std::unique_ptr<Integrator> make_implicit(bool inertialess) { return std::make_unique<Implicit>(inertialess); }
+
 }  // namespace shearfarm

@@ -61,24 +61,27 @@ double Scene::cycle_period() const {
 double Scene::time_step() const { return dt ? *dt : default_time_step(*this); }
 
 double default_time_step(const Scene& s) {
-  // Explicit: a fraction of the lubrication relaxation time of the closest pair of small
-  // spheres, m_reduced / X^A(h_in), and of the contact period; chosen from the dt study
-  // (README "Time step"). Implicit/inertialess: bounded by the contact spring and by the
-  // relative displacement per step compared with the gap floor.
+  // From the dt study (README "Time step"; N = 200, phi = 0.5, mu = 0.5, OS gamma0 = 0.05):
+  // - explicit: t_lub = m_small / (2 X^A(h_in)), the relaxation time of the closest pair of
+  //   small spheres (4.4e-4 at the paper's St). The scheme stays stable up to ~2.7 t_lub, but from
+  //   ~1.8 t_lub the lubrication overshoots, contacts vanish and eta* comes out 30% low; at
+  //   0.9 t_lub Z is 2% low; at 0.45 t_lub (the default, 2e-4 = 2e-6 strain, the paper's step)
+  //   results equal those at dt/2.
+  // - implicit/inertialess: the contact spring against the lubrication floor relaxes over
+  //   X^A(h_in)/kn (0.47); dt = 0.04 X^A(h_in)/kn (0.02 = 2e-4 strain) keeps eta* within 0.5%
+  //   and Z within 1% of the explicit reference; see `shearfarm converge`.
   const double rho = s.density();
   const double m_small = 4.0 / 3.0 * defaults::pi * rho;
-  const double xa_max = 6.0 * defaults::pi * 0.25 / std::max(s.h_in, 1e-12);  // equal spheres, 1/xi term
+  const double xa_max = 6.0 * defaults::pi * 0.25 / s.h_in;   // equal unit spheres, 1/xi term
   switch (s.integrator) {
     case IntegratorKind::explicit_verlet: {
       const double t_lub = 0.5 * m_small / xa_max;
       const double t_contact = std::sqrt(0.5 * m_small / s.kn);
-      return 0.1 * std::min(t_lub, t_contact);
+      return std::min(0.45 * t_lub, 0.05 * t_contact);
     }
     case IntegratorKind::implicit:
-    case IntegratorKind::inertialess: {
-      // Contact spring against the lubrication floor: relaxation time X^A(h_in)/kn.
-      return 0.02 * xa_max / s.kn;
-    }
+    case IntegratorKind::inertialess:
+      return 0.04 * xa_max / s.kn;
   }
   return 1e-4;
 }

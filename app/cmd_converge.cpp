@@ -1,0 +1,150 @@
+// `shearfarm converge`: the work-precision study. One scene (per protocol and amplitude) is
+// pre-sheared once; from that state each integrator runs at a sequence of time steps for the
+// same measured strain. Steady-state averages (with standard errors) are compared with the
+// finest explicit run, never trajectories, which are chaotic. Rows go to the convergence table
+// of a results database; the report draws the work-precision diagram from it.
+#include <cmath>
+#include <iostream>
+#include <sstream>
+
+#include <fmt/format.h>
+
+#include "app/commands.hpp"
+#include "engine/simulation.hpp"
+#include "sweep/database.hpp"
+
+namespace shearfarm::cli {
+
+namespace {
+
+struct ConvergeOptions {
+  std::vector<std::string> protocols{"os", "rs"};
+  std::vector<double> gamma0{0.1, 1.0};
+  double phi = 0.55, mu = 0.5;
+  int particles = 500;
+  std::uint64_t seed = 1;
+  double preshear_strain = 2.0, strain = 10.0;
+  std::vector<std::string> integrators{"explicit", "implicit", "inertialess"};
+  std::vector<double> factors{0.5, 1.0, 2.0, 4.0};   // multiples of each integrator's default dt
+  double reference_factor = 0.5;                      // reference: explicit at this multiple
+  std::string db;
+};
+
+struct Row {
+  std::string integrator;
+  double dt = 0, wall = 0, strain_per_second = 0;
+  long long steps = 0;
+  RunResult r;
+  std::string error;
+};
+
+Row run_one(Scene s, const State& start, const std::string& integrator, double dt) {
+  Row row;
+  row.integrator = integrator;
+  s.integrator = integrator_from_string(integrator);
+  s.dt = dt;
+  row.dt = dt;
+  try {
+    Simulation sim(s, start, true);
+    while (sim.advance_cycle()) {
+    }
+    row.r = sim.result();
+    row.wall = row.r.wall_seconds;
+    row.steps = row.r.steps;
+    row.strain_per_second = row.wall > 0 ? row.r.strain / row.wall : 0;
+  } catch (const std::exception& e) {
+    row.error = e.what();
+  }
+  return row;
+}
+
+double deviation_sigma(const Estimate& a, const Estimate& ref) {
+  const double e = std::hypot(std::isfinite(a.err) ? a.err : 0.0, std::isfinite(ref.err) ? ref.err : 0.0);
+  return e > 0 ? (a.value - ref.value) / e : unknown;
+}
+
+void converge(const ConvergeOptions& o) {
+  std::optional<Database> db;
+  if (!o.db.empty()) db.emplace(o.db);
+  for (const auto& proto : o.protocols)
+    for (double g0 : o.gamma0) {
+      Scene s;
+      s.protocol = protocol_from_string(proto);
+      s.phi = o.phi;
+      s.mu = o.mu;
+      s.gamma0 = g0;
+      s.particles = o.particles;
+      s.seed = o.seed;
+      s.strain = o.strain;
+      s.preshear_strain = o.preshear_strain;
+      s.validate();
+      const std::string study = fmt::format("{} phi={} mu={} gamma0={} N={} strain={}", proto, o.phi, o.mu, g0, o.particles, o.strain);
+      std::cout << "== " << study << "\n";
+      // Shared pre-shear with the default (implicit) integrator.
+      Simulation pre(s);
+      pre.run_preshear();
+      const State start = pre.state();
+
+      Scene ex = s;
+      ex.integrator = IntegratorKind::explicit_verlet;
+      const Row ref = run_one(s, start, "explicit", o.reference_factor * default_time_step(ex));
+      std::vector<Row> rows{ref};
+      for (const auto& integ : o.integrators) {
+        Scene si = s;
+        si.integrator = integrator_from_string(integ);
+        for (double f : o.factors) {
+          if (integ == "explicit" && f == o.reference_factor) continue;
+          rows.push_back(run_one(s, start, integ, f * default_time_step(si)));
+        }
+      }
+      std::cout << fmt::format("{:<12} {:>10} {:>9} {:>10} {:>16} {:>8} {:>16} {:>8} {:>14} {:>8} {:>14}\n", "integrator",
+                               "dt", "wall_s", "strain/s", "eta*", "dev/sig", "N2", "dev/sig", "Z", "dev/sig", "D_eff");
+      for (std::size_t k = 0; k < rows.size(); ++k) {
+        const Row& w = rows[k];
+        if (!w.error.empty()) {
+          std::cout << fmt::format("{:<12} {:>10.4g} failed: {}\n", w.integrator, w.dt, w.error);
+        } else {
+          std::cout << fmt::format("{:<12} {:>10.4g} {:>9.1f} {:>10.4g} {:>9.4f}±{:<6.4f} {:>8.2f} {:>9.4f}±{:<6.4f} {:>8.2f} {:>7.4f}±{:<6.4f} {:>8.2f} {:>14.4g}{}\n",
+                                   w.integrator, w.dt, w.wall, w.strain_per_second, w.r.eta_star.total.value, w.r.eta_star.total.err,
+                                   deviation_sigma(w.r.eta_star.total, ref.r.eta_star.total), w.r.N2.total.value, w.r.N2.total.err,
+                                   deviation_sigma(w.r.N2.total, ref.r.N2.total), w.r.Z.value, w.r.Z.err, deviation_sigma(w.r.Z, ref.r.Z),
+                                   w.r.D_eff.value, k == 0 ? "  (reference)" : "");
+        }
+        if (db) {
+          auto st = db->connection().prepare(
+              "INSERT OR REPLACE INTO convergence (study, integrator, dt, is_reference, wall_seconds, strain_per_second, steps,"
+              " eta_star, eta_star_err, N2, N2_err, Z, Z_err, D_eff, D_eff_err, status, error)"
+              " VALUES (?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?)");
+          st.bind(1, study).bind(2, w.integrator).bind(3, w.dt).bind(4, k == 0 ? 1 : 0).bind(5, w.wall)
+              .bind(6, w.strain_per_second).bind(7, w.steps).bind(8, w.r.eta_star.total.value).bind(9, w.r.eta_star.total.err)
+              .bind(10, w.r.N2.total.value).bind(11, w.r.N2.total.err).bind(12, w.r.Z.value).bind(13, w.r.Z.err)
+              .bind(14, w.r.D_eff.value).bind(15, w.r.D_eff.err).bind(16, w.error.empty() ? "done" : "failed");
+          if (w.error.empty()) st.bind(17, nullptr);
+          else st.bind(17, w.error);
+          st.step();
+        }
+      }
+    }
+}
+
+}  // namespace
+
+void register_converge(CLI::App& app) {
+  auto o = std::make_shared<ConvergeOptions>();
+  auto* cmd = app.add_subcommand("converge", "Work-precision study: each integrator at a sequence of time steps");
+  cmd->add_option("--protocol", o->protocols, "Protocols (default os rs)")->delimiter(',');
+  cmd->add_option("--gamma0", o->gamma0, "Strain amplitudes (default 0.1 1)")->delimiter(',');
+  cmd->add_option("--phi", o->phi)->capture_default_str();
+  cmd->add_option("--mu", o->mu)->capture_default_str();
+  cmd->add_option("--particles", o->particles)->capture_default_str();
+  cmd->add_option("--seed", o->seed)->capture_default_str();
+  cmd->add_option("--preshear-strain", o->preshear_strain)->capture_default_str();
+  cmd->add_option("--strain", o->strain, "Measured strain of every run")->capture_default_str();
+  cmd->add_option("--integrators", o->integrators)->delimiter(',');
+  cmd->add_option("--dt-factors", o->factors, "Multiples of each integrator's default dt")->delimiter(',');
+  cmd->add_option("--reference-factor", o->reference_factor, "Reference: explicit at this multiple of its default dt")->capture_default_str();
+  cmd->add_option("--db", o->db, "Results database to write the convergence rows into");
+  cmd->callback([o]() { converge(*o); });
+}
+
+}  // namespace shearfarm::cli
