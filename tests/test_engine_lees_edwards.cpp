@@ -123,11 +123,12 @@ TEST_CASE("Box::wrap brings points into [0, L)^3 by a Lees-Edwards lattice trans
   CHECK(off == Vec3::Zero());
 }
 
-TEST_CASE("Box::wrap of a point just below z = 0 applies the Lees-Edwards shift with the z period", "[engine][lees-edwards][bug]") {
-  // z = -tiny: floor(z/L) = -1 and z + L rounds to exactly L; the round-off guard then takes L
-  // off z again, but without the x/y shift, while the returned kz (-1) says that one z period
-  // (with its shift) was crossed. The point ends up displaced by the shift in x and y, and
-  // State::wrap_particle books a crossing and a velocity jump that did not happen.
+TEST_CASE("Box::wrap of a point just below z = 0 applies the Lees-Edwards shift with the z period", "[engine][lees-edwards]") {
+  // Regression (fixed in ca9493c): z = -tiny gives floor(z/L) = -1 and z + L rounds to exactly L.
+  // The old round-off guard then took L off z again, but without the x/y shift, while the
+  // returned kz (-1) said that one z period (with its shift) was crossed: the point ended up
+  // displaced by the shift in x and y, and State::wrap_particle booked a crossing and a
+  // velocity jump that did not happen.
   for (double tiny : {1e-300, 1e-17, 4e-16}) {
     Box b;
     b.L = 10;
