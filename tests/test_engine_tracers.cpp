@@ -35,9 +35,10 @@ State tracers(bool up) {
   return s;
 }
 
-Scene tracer_scene(Protocol p) {
+Scene tracer_scene(Protocol p, IntegratorKind kind) {
   Scene sc;
   sc.protocol = p;
+  sc.integrator = kind;
   sc.gamma0 = 2.0;   // x/y excursions up to gamma0 L/2 = 40 = L: the shifts wrap around the box
   sc.phi = 0.01;     // scene bookkeeping only (the imposed stress); the state sets the geometry
   sc.particles = 4;
@@ -57,9 +58,9 @@ Scene tracer_scene(Protocol p) {
   return sc;
 }
 
-void check_tracers_return(Protocol p, const std::string& name) {
+void check_tracers_return(Protocol p, const std::string& name, IntegratorKind kind = IntegratorKind::explicit_verlet) {
   for (bool up : {true, false}) {
-    const Scene sc = tracer_scene(p);
+    const Scene sc = tracer_scene(p, kind);
     Simulation sim(sc, tracers(up), true);
     std::vector<std::vector<Vec3>> ends;
     auto record = [&] {
@@ -110,10 +111,25 @@ TEST_CASE("drag-only tracers return to their start after every RS cycle", "[engi
   check_tracers_return(Protocol::rotary, "rs");
 }
 
-// Fails at the time of writing: the explicit integrator samples the rate at the step end and
-// carries that acceleration into the next step, so at the RRS reversal and cycle end (where the
-// rate flips sign) one one-sided value stands for both, and every sphere drifts by
-// 2 gdot dt (z - L/2) e_y per cycle (theta0 = pi).
+// Fails at the time of writing (both integrators). The rate of RRS flips sign at the reversal
+// (T/2) and at the cycle end, and the integrators evaluate the imposed flow at step points, which
+// fall on those instants up to the round-off of the accumulated time: a single one-sided value
+// stands for both limits. The explicit Verlet carries that acceleration over two half steps, so
+// every sphere drifts by +-2 gdot dt (z - L/2) e_y per cycle (theta0 = pi), the sign set by the
+// round-off; the implicit scheme, whose affine motion is exact, is kicked by the same amount
+// whenever the side taken at the cycle end changes. Both disappear when the flow at a step point
+// uses the step-centred mean rate (gamma(t + dt/2) - gamma(t - dt/2))/dt.
 TEST_CASE("drag-only tracers return to their start after every RRS cycle", "[engine][tracers][lees-edwards][bug]") {
   check_tracers_return(Protocol::reversible_rotary, "rrs");
+}
+
+TEST_CASE("drag-only tracers return to their start after every OS and RS cycle (implicit integrator)",
+          "[engine][tracers][lees-edwards][implicit]") {
+  check_tracers_return(Protocol::oscillatory, "os implicit", IntegratorKind::implicit);
+  check_tracers_return(Protocol::rotary, "rs implicit", IntegratorKind::implicit);
+}
+
+TEST_CASE("drag-only tracers return to their start after every RRS cycle (implicit integrator)",
+          "[engine][tracers][lees-edwards][implicit][bug]") {
+  check_tracers_return(Protocol::reversible_rotary, "rrs implicit", IntegratorKind::implicit);
 }
