@@ -216,7 +216,7 @@ TEST_CASE("run keys: canonical floats, irrelevant parameters ignored, every phys
     else if (value.is_number_integer()) changed[key] = value.get<long long>() + 1;
     else if (value.is_number()) changed[key] = value.get<double>() * 1.01 + 0.001;
     else if (key == "protocol") changed[key] = "rs";
-    else if (key == "integrator") changed[key] = "implicit";
+    else if (key == "integrator") changed[key] = "inertialess";
     else if (key == "target_error") changed[key] = 0.01;
     else if (key == "dt") changed[key] = 1e-3;
     else if (key == "init_file") changed[key] = "start.txt";
