@@ -3,7 +3,7 @@ import pathlib
 import sqlite3
 
 # The schema this report understands (schema/001_init.sql); set by the sweep's migrator.
-SUPPORTED_SCHEMA_VERSION = 1
+SUPPORTED_SCHEMA_VERSION = 2
 QUERY_DIR = pathlib.Path(__file__).resolve().parent.parent / "queries"
 
 
