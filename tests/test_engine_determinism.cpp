@@ -1,0 +1,275 @@
+// Reproducibility and input checking: a scene and seed fix every bit of a run; an exact
+// continuation (save/load) after a cycle or in the middle of one continues bit for bit; bad
+// input is refused with a message naming the field, by the engine and by `shearfarm run`.
+#include <catch2/catch.hpp>
+
+#include <cstdio>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include "engine/scene.hpp"
+#include "engine/simulation.hpp"
+
+using namespace shearfarm;
+
+namespace {
+
+Scene small_scene(IntegratorKind kind) {
+  Scene sc;
+  sc.integrator = kind;
+  sc.particles = 50;
+  sc.phi = 0.4;
+  sc.mu = 0.5;
+  sc.protocol = Protocol::oscillatory;
+  sc.gamma0 = 0.05;
+  sc.preshear_strain = 0.01;
+  sc.strain = 2 * sc.strain_per_cycle();   // two cycles
+  sc.seed = 17;
+  return sc;                               // default dt of the integrator
+}
+
+template <class T>
+bool same_bits(const T& a, const T& b) {
+  static_assert(std::is_trivially_copyable_v<T>);
+  return std::memcmp(&a, &b, sizeof(T)) == 0;
+}
+bool same_bits(const Vec3& a, const Vec3& b) { return std::memcmp(a.data(), b.data(), 3 * sizeof(double)) == 0; }
+bool same_bits(const std::vector<Vec3>& a, const std::vector<Vec3>& b) {
+  return a.size() == b.size() && (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(Vec3)) == 0);
+}
+bool same(const Estimate& a, const Estimate& b) { return same_bits(a.value, b.value) && same_bits(a.err, b.err); }
+bool same(const SplitEstimate& a, const SplitEstimate& b) {
+  return same(a.total, b.total) && same(a.hydro, b.hydro) && same(a.contact, b.contact);
+}
+bool same(const Split& a, const Split& b) {
+  return same_bits(a.total, b.total) && same_bits(a.hydro, b.hydro) && same_bits(a.contact, b.contact);
+}
+
+// Everything a run reports except the wall-clock times.
+void check_same_run(const Simulation& a, const Simulation& b) {
+  const RunResult ra = a.result(), rb = b.result();
+  CHECK(ra.cycles == rb.cycles);
+  CHECK(ra.steps == rb.steps);
+  CHECK(ra.transient_cycles == rb.transient_cycles);
+  CHECK(same_bits(ra.strain, rb.strain));
+  CHECK(same_bits(ra.dt, rb.dt));
+  CHECK(same(ra.eta_prime, rb.eta_prime));
+  CHECK(same(ra.eta_dprime, rb.eta_dprime));
+  CHECK(same(ra.eta_star, rb.eta_star));
+  CHECK(same(ra.N1, rb.N1));
+  CHECK(same(ra.N2, rb.N2));
+  CHECK(same(ra.Z, rb.Z));
+  CHECK(same(ra.D_eff, rb.D_eff));
+  CHECK(same_bits(ra.msd_slope, rb.msd_slope));
+  REQUIRE(ra.msd.size() == rb.msd.size());
+  for (std::size_t k = 0; k < ra.msd.size(); ++k) CHECK(same_bits(ra.msd[k], rb.msd[k]));
+  const auto &ca = a.cycles(), &cb = b.cycles();
+  REQUIRE(ca.size() == cb.size());
+  for (std::size_t k = 0; k < ca.size(); ++k) {
+    CHECK(same(ca[k].eta_prime, cb[k].eta_prime));
+    CHECK(same(ca[k].eta_dprime, cb[k].eta_dprime));
+    CHECK(same(ca[k].N1, cb[k].N1));
+    CHECK(same(ca[k].N2, cb[k].N2));
+    CHECK(same_bits(ca[k].Z, cb[k].Z));
+  }
+  const State &sa = a.state(), &sb = b.state();
+  CHECK(same_bits(sa.pos, sb.pos));
+  CHECK(same_bits(sa.vel, sb.vel));
+  CHECK(same_bits(sa.spin, sb.spin));
+  CHECK(same_bits(sa.image_offset, sb.image_offset));
+  CHECK(sa.image_z == sb.image_z);
+  CHECK(same_bits(sa.nonaffine, sb.nonaffine));
+  CHECK(same_bits(sa.strain, sb.strain));
+  CHECK(same_bits(sa.time, sb.time));
+  REQUIRE(sa.springs.size() == sb.springs.size());
+  for (std::size_t k = 0; k < sa.springs.size(); ++k) {
+    CHECK(sa.springs[k].i == sb.springs[k].i);
+    CHECK(sa.springs[k].j == sb.springs[k].j);
+    CHECK(same_bits(sa.springs[k].xi, sb.springs[k].xi));
+  }
+}
+
+void finish(Simulation& s) {
+  s.run_preshear();
+  while (s.advance_cycle()) {
+  }
+}
+
+void check_reproducible(IntegratorKind kind) {
+  const Scene sc = small_scene(kind);
+  // The reference: one uninterrupted run.
+  Simulation ref(sc);
+  ref.run_preshear();
+  int springs_seen = 0;
+  while (ref.advance_cycle()) springs_seen += static_cast<int>(ref.state().springs.size());
+  REQUIRE(ref.finished());
+  REQUIRE(ref.cycles().size() == 2);
+  // The run is not trivial: there are contacts, with friction history to carry.
+  CHECK(ref.result().Z.value > 0.1);
+  CHECK(springs_seen > 0);
+
+  // A second run of the same scene, saved (a const operation) at four points on the way: in the
+  // pre-shear, at the end of the first cycle, and twice in the middle of the second cycle.
+  Simulation x(sc);
+  x.advance(0.0);   // 1024 steps (the budget is checked every 1024 steps)
+  const bool mid_preshear = x.in_preshear();
+  const std::string s0 = x.save();
+  x.run_preshear();
+  REQUIRE(x.advance_cycle());
+  REQUIRE(x.cycles().size() == 1);
+  const std::string s1 = x.save();
+  x.advance(0.0);
+  const long long at2 = x.steps();
+  const bool mid_cycle = x.cycles().size() == 1;
+  const std::string s2 = x.save();
+  x.advance(0.0);
+  const std::string s3 = x.save();
+  finish(x);
+  {
+    INFO("the same scene and seed give the same bits");
+    check_same_run(ref, x);
+  }
+  {
+    INFO("continued from a save in the pre-shear" << (mid_preshear ? "" : " (the pre-shear had ended)"));
+    Simulation b = Simulation::load(s0);
+    finish(b);
+    check_same_run(ref, b);
+  }
+  {
+    INFO("continued from a save at the end of the first cycle");
+    Simulation b = Simulation::load(s1);
+    CHECK(b.cycles().size() == 1);
+    finish(b);
+    check_same_run(ref, b);
+  }
+  {
+    INFO("continued from a save in the middle of the second cycle");
+    CHECK(mid_cycle);
+    Simulation b = Simulation::load(s2);
+    CHECK(b.steps() == at2);
+    finish(b);
+    check_same_run(ref, b);
+  }
+  {
+    INFO("continued from a save made by a run that was itself resumed (load, advance, save, load)");
+    Simulation b = Simulation::load(s2);
+    b.advance(0.0);
+    // The resumed run reaches the uninterrupted run's state at its next save point ...
+    check_same_run(Simulation::load(s3), b);
+    // ... and a save of it continues to the same end.
+    Simulation c = Simulation::load(b.save());
+    finish(c);
+    check_same_run(ref, c);
+  }
+}
+
+}  // namespace
+
+TEST_CASE("runs are bitwise reproducible and exactly resumable (explicit integrator)", "[engine][determinism]") {
+  check_reproducible(IntegratorKind::explicit_verlet);
+}
+
+TEST_CASE("runs are bitwise reproducible and exactly resumable (implicit integrator)", "[engine][determinism]") {
+  check_reproducible(IntegratorKind::implicit);
+}
+
+namespace {
+
+// The InputError message must name the offending field.
+void check_refused(const Scene& sc, const std::string& field) {
+  try {
+    sc.validate();
+    FAIL("validate() accepted a bad " << field);
+  } catch (const InputError& e) {
+    INFO("message: " << e.what());
+    CHECK(std::string(e.what()).find(field) != std::string::npos);
+  }
+}
+
+}  // namespace
+
+TEST_CASE("Scene::validate refuses bad input with an InputError naming the field", "[engine][input]") {
+  CHECK_NOTHROW(Scene{}.validate());
+  Scene s;
+  s.phi = 0.8;
+  check_refused(s, "phi");
+  s = Scene{};
+  s.phi = 0.0;
+  check_refused(s, "phi");
+  s = Scene{};
+  s.mu = -1;
+  check_refused(s, "mu");
+  s = Scene{};
+  s.gamma0 = 0;
+  check_refused(s, "gamma0");
+  s = Scene{};
+  s.protocol = Protocol::oscillatory;
+  s.theta0 = 1.0;
+  check_refused(s, "theta0");
+  s = Scene{};
+  s.protocol = Protocol::reversible_rotary;
+  s.theta0 = -1.0;
+  check_refused(s, "theta0");
+  s = Scene{};
+  s.particles = 1;
+  check_refused(s, "particles");
+  s = Scene{};
+  s.h_in = 0.5;   // above h_out
+  check_refused(s, "h_in");
+  s = Scene{};
+  s.dt = -1e-3;
+  check_refused(s, "dt");
+  // Unknown names.
+  try {
+    protocol_from_string("xx");
+    FAIL("protocol_from_string accepted 'xx'");
+  } catch (const InputError& e) {
+    CHECK(std::string(e.what()).find("protocol") != std::string::npos);
+    CHECK(std::string(e.what()).find("xx") != std::string::npos);
+  }
+  CHECK_THROWS_AS(integrator_from_string("rk4"), InputError);
+  for (const char* p : {"ss", "os", "rs", "rrs"}) CHECK(to_string(protocol_from_string(p)) == p);
+  // The constructor validates too.
+  s = Scene{};
+  s.phi = 0.8;
+  CHECK_THROWS_AS(Simulation(s), InputError);
+}
+
+#ifdef SHEARFARM_BINARY
+namespace {
+
+struct Ran {
+  int status;
+  std::string output;
+};
+Ran run_binary(const std::string& args) {
+  const std::string cmd = std::string(SHEARFARM_BINARY) + " " + args + " 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  REQUIRE(p != nullptr);
+  std::string out;
+  char buf[512];
+  while (std::fgets(buf, sizeof buf, p)) out += buf;
+  const int st = pclose(p);
+  return {st, out};
+}
+
+}  // namespace
+
+TEST_CASE("shearfarm run refuses bad input with a non-zero exit and a message naming the field", "[engine][input][cli]") {
+  const std::pair<const char*, const char*> cases[] = {
+      {"run --phi 0.8", "phi"},
+      {"run --mu -1", "mu"},
+      {"run --gamma0 0", "gamma0"},
+      {"run --protocol os --theta0 1", "theta0"},
+      {"run --protocol xx", "protocol"},
+      {"run --integrator rk4", "integrator"},
+  };
+  for (const auto& [args, field] : cases) {
+    const Ran r = run_binary(args);
+    INFO("shearfarm " << args << " -> status " << r.status << ", output: " << r.output);
+    CHECK(r.status != 0);
+    CHECK(r.output.find(field) != std::string::npos);
+  }
+}
+#endif
