@@ -241,3 +241,137 @@ TEST_CASE("NeighbourList::pairs_within finds exactly the pairs of a brute-force 
     }
   }
 }
+
+#include "engine/force_model.hpp"
+#include "engine/integrator.hpp"
+#include "engine/protocol.hpp"
+#include "engine/scene.hpp"
+
+namespace {
+
+State two_spheres(double L) {
+  State s;
+  s.box.L = L;
+  s.pos.assign(2, Vec3::Zero());
+  s.radius = {1.0, 1.4};
+  s.vel.assign(2, Vec3::Zero());
+  s.spin.assign(2, Vec3::Zero());
+  s.image_offset.assign(2, Vec3::Zero());
+  s.image_z.assign(2, 0);
+  s.nonaffine.assign(2, Vec3::Zero());
+  return s;
+}
+
+struct PairResult {
+  Vec3 Fi, Fj, Ti, Tj;
+  Mat3 stress;
+};
+
+// Pair forces (compute() minus the drag in the imposed flow at each sphere's stored position).
+PairResult pair_in_flow(const Scene& sc, const State& s, const ShearState& sh) {
+  ForceModel fm(sc, s);
+  NeighbourList nl(sc.h_out, defaults::neighbour_skin, fm.friction());
+  nl.update(s, true);
+  ForceResult out;
+  fm.compute(s, s.vel, s.spin, sh, nl, 0.0, ForceMode::all, out, nullptr, 0);
+  const double L = s.box.L;
+  const Vec3 w_inf = ForceModel::flow_spin(sh);
+  PairResult r;
+  r.Fi = out.force[0] - StokesDrag::force(s.radius[0], s.vel[0], ForceModel::flow_velocity(sh, s.pos[0].z(), L));
+  r.Fj = out.force[1] - StokesDrag::force(s.radius[1], s.vel[1], ForceModel::flow_velocity(sh, s.pos[1].z(), L));
+  r.Ti = out.torque[0] - StokesDrag::torque(s.radius[0], s.spin[0], w_inf);
+  r.Tj = out.torque[1] - StokesDrag::torque(s.radius[1], s.spin[1], w_inf);
+  r.stress = out.stress_lubrication + out.stress_contact;
+  return r;
+}
+
+}  // namespace
+
+TEST_CASE("a pair straddling the Lees-Edwards face feels the same forces as the same pair inside the box",
+          "[engine][lees-edwards][lubrication]") {
+  // Homogeneous shear is invariant under translation in z: a pair at gap h, moving with the
+  // imposed flow at its own height plus a perturbation, is resisted identically wherever it
+  // sits. Across the face the partner is stored as its Lees-Edwards image (shifted by the strain
+  // and moving with the image velocity): only a correct image velocity k_z g L in the relative
+  // velocity reproduces the interior result.
+  std::mt19937_64 g(25);
+  std::normal_distribution<double> nd;
+  const double L = 20.0;
+  for (int trial = 0; trial < 40; ++trial) {
+    Scene sc;
+    sc.mu = 0.5;
+    ShearState sh;
+    sh.rate = {0.05 * nd(g), 0.05 * nd(g)};
+    const std::array<double, 2> strain{random_strain(g), random_strain(g)};
+    Vec3 n(nd(g), nd(g), -std::abs(nd(g)) - 0.3);   // j below i
+    n.normalize();
+    const double h = trial % 2 ? 0.02 : -0.003;      // lubricating, or in contact
+    const Vec3 di(0.1 * nd(g), 0.1 * nd(g), 0.1 * nd(g)), dj(0.1 * nd(g), 0.1 * nd(g), 0.1 * nd(g));
+    const Vec3 wi(0.1 * nd(g), 0.1 * nd(g), 0.1 * nd(g)), wj(0.1 * nd(g), 0.1 * nd(g), 0.1 * nd(g));
+    auto build = [&](double zi) {
+      State s = two_spheres(L);
+      s.strain = strain;
+      s.box.set_strain(strain[0], strain[1]);
+      const Vec3 ri(7.0, 11.0, zi);
+      const Vec3 rj = ri + (2.4 + h) * n;   // true position; may lie below z = 0
+      s.pos = {ri, rj};
+      // Velocities of the true positions: the local imposed flow plus a perturbation.
+      s.vel = {ForceModel::flow_velocity(sh, ri.z(), L) + di, ForceModel::flow_velocity(sh, rj.z(), L) + dj};
+      s.spin = {wi, wj};
+      for (int i = 0; i < 2; ++i) s.wrap_particle(i, sh.rate);   // the image, with its velocity
+      return s;
+    };
+    // Across: i just above z = 0 and j just as far below it.
+    const State inside = build(10.0), across = build(0.5 * (2.4 + h) * std::abs(n.z()));
+    REQUIRE(across.image_z[1] == -1);   // j is stored as its upper image
+    REQUIRE(inside.image_z[1] == 0);
+    const PairResult a = pair_in_flow(sc, inside, sh), b = pair_in_flow(sc, across, sh);
+    const double F = a.Fi.norm() + 1e-300, T = a.Ti.norm() + a.Tj.norm() + 1e-300;
+    INFO("trial " << trial << " h " << h << " rate " << sh.rate[0] << " " << sh.rate[1]);
+    // Round-off: the image position carries the shift (|shift| <= L/2 = 10) and its velocity
+    // g L; the gap is recomputed from coordinates of size 20: relative 1e-9 of the force covers
+    // 1e-14 / h (h >= 3e-3) with margin, and misses the O(1) error of a wrong image velocity.
+    CHECK((a.Fi - b.Fi).norm() <= 1e-9 * F);
+    CHECK((a.Fj - b.Fj).norm() <= 1e-9 * F);
+    CHECK((a.Ti - b.Ti).norm() <= 1e-9 * T);
+    CHECK((a.Tj - b.Tj).norm() <= 1e-9 * T);
+    CHECK((a.stress - b.stress).norm() <= 1e-9 * a.stress.norm());
+  }
+}
+
+TEST_CASE("the Verlet list never misses an interacting pair during sheared dynamics", "[engine][lees-edwards][neighbours]") {
+  // The list is rebuilt only when relative motion since the last build could have brought an
+  // unlisted pair within range; after every step every pair within h_out must be listed.
+  for (Protocol p : {Protocol::oscillatory, Protocol::rotary, Protocol::steady}) {
+    Scene sc;
+    sc.protocol = p;
+    sc.gamma0 = 0.3;
+    sc.mu = 0.5;
+    State s = random_state(80, 0.5, 1.4, 31);
+    ForceModel fm(sc, s);
+    NeighbourList nl(sc.h_out, defaults::neighbour_skin, fm.friction());
+    ShearProtocol proto(sc, false);
+    auto integ = make_integrator(IntegratorKind::implicit);
+    // The implicit scheme's default dt (0.019, 1.9e-4 strain a step): 3000 steps carry 0.57
+    // strain units, several list rebuilds.
+    const double dt = default_time_step(sc);
+    StepContext ctx{s, fm, nl, proto, {0.0, 0.0}, dt, 0, sc.density()};
+    integ->start(ctx);
+    long long missed = 0;
+    const int rebuilds0 = nl.rebuilds();
+    for (int k = 0; k < 3000; ++k) {
+      ctx.step = k;
+      integ->step(ctx);
+      const auto& listed = nl.pairs();
+      for (const PairIndex& q : NeighbourList::pairs_within(s, sc.h_out)) {
+        const bool found = std::binary_search(listed.begin(), listed.end(), q, [](PairIndex x, PairIndex y) {
+          return x.i != y.i ? x.i < y.i : x.j < y.j;
+        });
+        if (!found) ++missed;
+      }
+    }
+    INFO("protocol " << to_string(p) << ", rebuilds " << nl.rebuilds() - rebuilds0);
+    CHECK(nl.rebuilds() - rebuilds0 >= 3);
+    CHECK(missed == 0);
+  }
+}
