@@ -65,3 +65,42 @@ TEST_CASE("dilute steady shear gives eta* = 1 + 2.5 phi (implicit integrator)", 
   const RunResult r = dilute_run(IntegratorKind::implicit, std::nullopt, secs);
   check_einstein(r, secs);
 }
+
+TEST_CASE("dilute periodic shear gives eta' = 1 + 2.5 phi and eta'' ~ 0 under OS, RS and RRS", "[engine][dilute][rheology]") {
+  // The same dilute suspension under each periodic protocol: the Fourier (OS) and rotating-frame
+  // (RS, RRS) analyses must recover Einstein's viscosity as the in-phase part and no elasticity.
+  // gamma0 = 0.2 keeps a cycle short (T = 2 pi gamma0/gdot = 126 for OS/RS); implicit integrator
+  // at its default dt.
+  const std::pair<Protocol, const char*> protocols[] = {
+      {Protocol::oscillatory, "os"}, {Protocol::rotary, "rs"}, {Protocol::reversible_rotary, "rrs"}};
+  for (const auto& [p, name] : protocols) {
+    Scene sc;
+    sc.protocol = p;
+    sc.integrator = IntegratorKind::implicit;
+    sc.gamma0 = 0.2;
+    sc.phi = 0.02;
+    sc.particles = 150;
+    sc.seed = 4;
+    sc.preshear_strain = 0;
+    sc.strain = 2 * sc.strain_per_cycle();
+    Simulation sim(sc);
+    sim.run_preshear();
+    while (sim.advance_cycle()) {
+    }
+    const RunResult r = sim.result();
+    const double einstein = 1 + 2.5 * sc.phi;
+    INFO(name << ": eta' " << r.eta_prime.total.value << " eta'' " << r.eta_dprime.total.value << " eta* "
+              << r.eta_star.total.value);
+    REQUIRE(r.cycles == 2);
+    // As in steady shear: 1% covers the O(phi^2) pair part; a missing factor 2 of the first
+    // harmonic (OS), a wrong frame angle (RS, RRS: cos or sin of the wrong angle) or a sign
+    // error fails by far more.
+    CHECK(std::abs(r.eta_prime.total.value - einstein) <= 0.01 * einstein);
+    CHECK(r.eta_prime.total.value >= einstein - 1e-3);
+    CHECK(std::abs(r.eta_star.total.value - einstein) <= 0.01 * einstein);
+    // Elasticity of a dilute non-Brownian suspension at St = 1e-2: only particle inertia and the
+    // pair microstructure lag the flow; |eta''| stays below 1% of eta'. An analysis that mixed
+    // the phases (strain for rate) would give eta'' ~ eta'.
+    CHECK(std::abs(r.eta_dprime.total.value) <= 0.01 * einstein);
+  }
+}
