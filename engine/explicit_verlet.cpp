@@ -37,7 +37,7 @@ class ExplicitVerlet final : public Integrator {
   void start(StepContext& ctx) override {
     State& s = ctx.state;
     ctx.neighbours.update(s, true);
-    const ShearState sh = ctx.protocol.at(s.time);
+    const ShearState sh = ctx.protocol.at(s.time, 0.5 * ctx.dt, 0.5 * ctx.dt);
     // Forces of the current state only: the tangential springs must not change here (projection
     // and capping happen within steps), so that a phase start or a reused pre-shear state
     // continues bit for bit.
@@ -53,7 +53,8 @@ class ExplicitVerlet final : public Integrator {
     const double dt = ctx.dt;
     const ShearState sh0 = ctx.protocol.at(s.time);
     const double t1 = s.time + dt;
-    const ShearState sh1 = ctx.protocol.at(t1);
+    // The force at t1 stands for the interval [t1 - dt/2, t1 + dt/2] (two half kicks).
+    const ShearState sh1 = ctx.protocol.at(t1, 0.5 * dt, 0.5 * dt);
     dx_.resize(n);
     uh_.resize(n);
     wh_.resize(n);

@@ -41,7 +41,7 @@ class Implicit final : public Integrator {
     State& s = ctx.state;
     ctx.neighbours.update(s, true);
     const int n = s.size();
-    const ShearState sh = ctx.protocol.at(s.time);
+    const ShearState sh = ctx.protocol.at(s.time, ctx.dt, 0.0);
     const Vec3 w_inf = ForceModel::flow_spin(sh);
     guess_ = Eigen::VectorXd::Zero(6 * n);
     for (int i = 0; i < n; ++i) {
@@ -58,7 +58,8 @@ class Implicit final : public Integrator {
     const bool rot = ctx.forces.rotation();
     const ShearState sh0 = ctx.protocol.at(s.time);
     const double t1 = s.time + dt;
-    const ShearState sh1 = ctx.protocol.at(t1);
+    // The new velocity holds over [t0, t1]: the imposed flow at its mean rate over the step.
+    const ShearState sh1 = ctx.protocol.at(t1, dt, 0.0);
     const Vec3 w_inf = ForceModel::flow_spin(sh1);
 
     ctx.neighbours.update(s);

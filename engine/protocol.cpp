@@ -51,4 +51,13 @@ ShearState ShearProtocol::at(double t) const {
   return s;
 }
 
+ShearState ShearProtocol::at(double t, double before, double after) const {
+  ShearState s = at(t);
+  const ShearState a = at(t - before), b = at(t + after);
+  const double w = before + after;
+  if (w > 0)
+    for (int k = 0; k < 2; ++k) s.rate[k] = (b.strain[k] - a.strain[k]) / w;
+  return s;
+}
+
 }  // namespace shearfarm

@@ -19,6 +19,11 @@ class ShearProtocol {
   // preshear = true gives steady shear in y whatever the scene's protocol.
   ShearProtocol(const Scene& scene, bool preshear);
   ShearState at(double t) const;
+  // The state at t with the rate replaced by the mean rate over [t - before, t + after], the
+  // strain increment divided by the window. Integrators sample the imposed flow with it, so that
+  // a step point on a jump of the rate (RRS reverses abruptly at T/2 and T) takes the mean of
+  // both sides instead of one of them by round-off, and the affine motion integrates exactly.
+  ShearState at(double t, double before, double after) const;
   double period() const { return period_; }
   Protocol kind() const { return kind_; }
   bool rotates() const { return kind_ == Protocol::rotary || kind_ == Protocol::reversible_rotary; }
