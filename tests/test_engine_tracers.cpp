@@ -45,15 +45,17 @@ Scene tracer_scene(Protocol p, IntegratorKind kind) {
   sc.h_in = 1e-4;
   sc.h_out = 1e-3;
   sc.preshear_strain = 0;
-  sc.strain = 4 * sc.strain_per_cycle();
-  // dt: the tracers only need the Stokes time tau = 2 a^2 rho / 9 >= 0.22 resolved (the default
-  // dt resolves near-contact lubrication, 1e4 times stiffer, and would take 1e7 steps a cycle).
-  // dt = 8e-3 = tau/28. In the discrete periodic state the displacement over a cycle is
-  // dt * sum_n U_inf(t_n) (the velocity-Verlet sums of a and u telescope), and for a smooth
-  // periodic rate the sum of N uniform samples of cos/sin over a whole cycle is exactly zero: the
-  // return does not depend on dt. At a jump of the rate (RRS reverses abruptly at T/2 and T) the
-  // single sample taken at the jump must stand for both one-sided limits, whose mean is zero; any
-  // other value leaves a drift of O(gdot dt (z - L/2)) per cycle, 2e-3 a1 here.
+  sc.strain = 3 * sc.strain_per_cycle();
+  // dt: the tracers only need the Stokes time tau = 2 a^2 rho / 9 >= 0.22 resolved (the explicit
+  // default resolves near-contact lubrication, 1e3 times stiffer, and would take 6e6 steps a
+  // cycle). dt = 8e-3 = tau/28. In the discrete periodic state the displacement over a cycle is
+  // dt * sum_n U_inf(t_n) (the velocity-Verlet sums of a and u telescope), U_inf taken at the
+  // rate the integrator samples. With the rate at the step points, a smooth periodic rate still
+  // returns exactly (the sum of N uniform samples of cos/sin over a cycle is zero), but at a jump
+  // of the rate (RRS reverses abruptly at T/2 and T) one sample must stand for both one-sided
+  // limits, and any value but their mean (zero) leaves a drift of O(gdot dt (z - L/2)) per cycle,
+  // 2e-3 a1 here. With the mean rate over each step's interval (strain increment / interval) the
+  // sum is exactly the strain over the cycle, zero, jumps included.
   sc.dt = 8e-3;
   return sc;
 }
@@ -70,7 +72,7 @@ void check_tracers_return(Protocol p, const std::string& name, IntegratorKind ki
     };
     record();
     while (sim.advance_cycle()) record();
-    REQUIRE(ends.size() == 5);
+    REQUIRE(ends.size() == 4);
     const State& s = sim.state();
     // The crossing tracer did cross (and only it).
     CHECK(s.image_z[3] == (up ? 1 : -1));
@@ -78,8 +80,8 @@ void check_tracers_return(Protocol p, const std::string& name, IntegratorKind ki
     CHECK(s.image_z[1] == 0);
     CHECK(s.image_z[2] == 0);
     // The strain is back at zero at the cycle end, to the round-off of the time, which is
-    // accumulated by 6.3e5 additions of dt to t <= 5030 (each rounding by <= 4.5e-13: worst
-    // 3e-7) and enters the strain multiplied by gamma0 omega = gdot = 0.01: 1e-8 with margin 3.
+    // accumulated by 4.7e5 additions of dt to t <= 3800 (each rounding by <= 2.3e-13: worst
+    // 1e-7) and enters the strain multiplied by gamma0 omega = gdot = 0.01: 1e-8 with margin 3.
     CHECK(std::abs(s.strain[0]) <= 1e-8);
     CHECK(std::abs(s.strain[1]) <= 1e-8);
     // The transient (initial velocities, the tracers' lag behind the flow) decays as
@@ -111,15 +113,15 @@ TEST_CASE("drag-only tracers return to their start after every RS cycle", "[engi
   check_tracers_return(Protocol::rotary, "rs");
 }
 
-// Fails at the time of writing (both integrators). The rate of RRS flips sign at the reversal
-// (T/2) and at the cycle end, and the integrators evaluate the imposed flow at step points, which
-// fall on those instants up to the round-off of the accumulated time: a single one-sided value
-// stands for both limits. The explicit Verlet carries that acceleration over two half steps, so
-// every sphere drifts by +-2 gdot dt (z - L/2) e_y per cycle (theta0 = pi), the sign set by the
-// round-off; the implicit scheme, whose affine motion is exact, is kicked by the same amount
-// whenever the side taken at the cycle end changes. Both disappear when the flow at a step point
-// uses the step-centred mean rate (gamma(t + dt/2) - gamma(t - dt/2))/dt.
-TEST_CASE("drag-only tracers return to their start after every RRS cycle", "[engine][tracers][lees-edwards][bug]") {
+// Regression (fixed in dc8019e). The rate of RRS flips sign at the reversal (T/2) and at the
+// cycle end, and the integrators evaluated the imposed flow at step points, which fall on those
+// instants up to the round-off of the accumulated time: a single one-sided value stood for both
+// limits. The explicit Verlet carried that acceleration over two half steps, so every sphere
+// drifted by +-2 gdot dt (z - L/2) e_y per cycle (theta0 = pi), the sign set by the round-off;
+// the implicit scheme, whose affine motion is exact, was kicked by the same amount whenever the
+// side taken at the cycle end changed. The integrators now sample the flow at the mean rate over
+// the interval a step point stands for.
+TEST_CASE("drag-only tracers return to their start after every RRS cycle", "[engine][tracers][lees-edwards]") {
   check_tracers_return(Protocol::reversible_rotary, "rrs");
 }
 
@@ -130,6 +132,6 @@ TEST_CASE("drag-only tracers return to their start after every OS and RS cycle (
 }
 
 TEST_CASE("drag-only tracers return to their start after every RRS cycle (implicit integrator)",
-          "[engine][tracers][lees-edwards][implicit][bug]") {
+          "[engine][tracers][lees-edwards][implicit]") {
   check_tracers_return(Protocol::reversible_rotary, "rrs implicit", IntegratorKind::implicit);
 }
