@@ -28,19 +28,23 @@ struct Box {
   Vec3 min_image(const Vec3& ri, const Vec3& rj, int& k_z) const {
     Vec3 r = rj - ri;
     const double inv = 1.0 / L;
-    const int kz = nearest(r.z() * inv);
+    const double kz = nearest(r.z() * inv);
     r.x() -= kz * shift_x;
     r.y() -= kz * shift_y;
     r.z() -= kz * L;
     r.x() -= L * nearest(r.x() * inv);
     r.y() -= L * nearest(r.y() * inv);
-    k_z = kz;
+    k_z = static_cast<int>(kz);
     return r;
   }
 
-  // Nearest integer of a small argument by truncation, which every x86-64 has as one
-  // instruction (nearbyint/floor need SSE4.1 to inline); ties are immaterial here.
-  static int nearest(double x) { return static_cast<int>(x + (x >= 0.0 ? 0.5 : -0.5)); }
+  // Nearest integer (as a double) of |x| < 2^51 in two additions: adding and subtracting 1.5 2^52
+  // rounds to nearest in the current (default) rounding mode. Branch-free and inline on every
+  // x86-64, where nearbyint needs SSE4.1. Relies on IEEE arithmetic (no -ffast-math).
+  static double nearest(double x) {
+    constexpr double magic = 6755399441055744.0;
+    return (x + magic) - magic;
+  }
 
   // Brings r back into [0, L)^3 applying the Lees-Edwards rule when z leaves the box. Returns the
   // number of z crossings (+1 upward); offset receives what was subtracted from r.
