@@ -59,14 +59,7 @@ State read_configuration(std::istream& in, double radius_ratio) {
   }
   if (!have_box) throw InputError("configuration: no box lengths found");
   if (s.pos.size() < 2) throw InputError("configuration: fewer than two particles");
-  const int n = s.size();
-  s.vel.assign(n, Vec3::Zero());
-  s.spin.assign(n, Vec3::Zero());
-  s.image_offset.assign(n, Vec3::Zero());
-  s.image_z.assign(n, 0);
-  s.nonaffine.assign(n, Vec3::Zero());
-  for (int i = 0; i < n; ++i) s.wrap_particle(i, {0.0, 0.0});
-  return s;
+  return state_at_rest(s.box.L, std::move(s.pos), std::move(s.radius));
 }
 
 void write_configuration(std::ostream& out, const State& s) {

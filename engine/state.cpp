@@ -26,6 +26,21 @@ int State::wrap_particle(int i, const std::array<double, 2>& rate) {
   return kz;
 }
 
+State state_at_rest(double L, std::vector<Vec3> pos, std::vector<double> radius) {
+  State s;
+  s.box.L = L;
+  const std::size_t n = pos.size();
+  s.pos = std::move(pos);
+  s.radius = std::move(radius);
+  s.vel.assign(n, Vec3::Zero());
+  s.spin.assign(n, Vec3::Zero());
+  s.image_offset.assign(n, Vec3::Zero());
+  s.image_z.assign(n, 0);
+  s.nonaffine.assign(n, Vec3::Zero());
+  for (std::size_t i = 0; i < n; ++i) s.wrap_particle(static_cast<int>(i), {0.0, 0.0});
+  return s;
+}
+
 int small_count(int particles, double radius_ratio) {
   // Equal species volumes: N1 * 1 = N2 * ratio^3.
   const double r3 = radius_ratio * radius_ratio * radius_ratio;
@@ -72,12 +87,7 @@ State random_state(int particles, double phi, double radius_ratio, std::uint64_t
       s.box.wrap(s.pos[i], off);
     }
   }
-  s.vel.assign(particles, Vec3::Zero());
-  s.spin.assign(particles, Vec3::Zero());
-  s.image_offset.assign(particles, Vec3::Zero());
-  s.image_z.assign(particles, 0);
-  s.nonaffine.assign(particles, Vec3::Zero());
-  return s;
+  return state_at_rest(s.box.L, std::move(s.pos), std::move(s.radius));
 }
 
 }  // namespace shearfarm

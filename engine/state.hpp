@@ -41,6 +41,10 @@ struct State {
   double volume_fraction() const { return solid_volume() / box.volume(); }
 };
 
+// Particles at rest at the given positions (wrapped into the box), with every per-particle
+// array sized: the one way to build a State by hand.
+State state_at_rest(double L, std::vector<Vec3> pos, std::vector<double> radius);
+
 // Bidisperse random non-overlapping state at volume fraction phi (DESIGN.md §1): radii 1 and
 // radius_ratio, equal total volume of both species, so N_small/N_large = ratio^3 (N = 500 gives
 // 366 small + 134 large, as in the paper authors' seeds). Seeded and reproducible.

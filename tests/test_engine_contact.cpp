@@ -21,18 +21,9 @@ Vec3 random_unit(std::mt19937_64& g) {
 }
 
 State pair_state(double ai, double aj, double h, const Vec3& n) {
-  State s;
-  s.box.L = 40.0;
   const Vec3 c = Vec3::Constant(20.0);
   const double d = ai + aj + h;
-  s.pos = {c - 0.5 * d * n, c + 0.5 * d * n};
-  s.radius = {ai, aj};
-  s.vel.assign(2, Vec3::Zero());
-  s.spin.assign(2, Vec3::Zero());
-  s.image_offset.assign(2, Vec3::Zero());
-  s.image_z.assign(2, 0);
-  s.nonaffine.assign(2, Vec3::Zero());
-  return s;
+  return state_at_rest(40.0, {c - 0.5 * d * n, c + 0.5 * d * n}, {ai, aj});
 }
 
 void place(State& s, double h, const Vec3& n) {

@@ -19,17 +19,8 @@ namespace {
 constexpr double pi = 3.14159265358979323846;
 
 State lone_sphere(double a, double z_offset) {
-  State s;
-  s.box.L = 40.0;
   // The test sphere at height L/2 + z_offset, a partner far away (no pair within range).
-  s.pos = {Vec3(10.0, 10.0, 20.0 + z_offset), Vec3(30.0, 30.0, 5.0)};
-  s.radius = {a, 1.0};
-  s.vel.assign(2, Vec3::Zero());
-  s.spin.assign(2, Vec3::Zero());
-  s.image_offset.assign(2, Vec3::Zero());
-  s.image_z.assign(2, 0);
-  s.nonaffine.assign(2, Vec3::Zero());
-  return s;
+  return state_at_rest(40.0, {Vec3(10.0, 10.0, 20.0 + z_offset), Vec3(30.0, 30.0, 5.0)}, {a, 1.0});
 }
 
 struct Sample {

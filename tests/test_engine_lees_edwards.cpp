@@ -250,16 +250,7 @@ TEST_CASE("NeighbourList::pairs_within finds exactly the pairs of a brute-force 
 namespace {
 
 State two_spheres(double L) {
-  State s;
-  s.box.L = L;
-  s.pos.assign(2, Vec3::Zero());
-  s.radius = {1.0, 1.4};
-  s.vel.assign(2, Vec3::Zero());
-  s.spin.assign(2, Vec3::Zero());
-  s.image_offset.assign(2, Vec3::Zero());
-  s.image_z.assign(2, 0);
-  s.nonaffine.assign(2, Vec3::Zero());
-  return s;
+  return state_at_rest(L, std::vector<Vec3>(2, Vec3::Zero()), {1.0, 1.4});
 }
 
 struct PairResult {

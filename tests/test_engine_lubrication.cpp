@@ -56,16 +56,9 @@ struct Pair {
 
   Pair(double a_i, double a_j, double h, const Vec3& n, double mu = 0.0) : ai(a_i), aj(a_j) {
     scene.mu = mu;
-    state.box.L = 40.0;
     const Vec3 c = Vec3::Constant(20.0);
     const double d = ai + aj + h;
-    state.pos = {c - 0.5 * d * n, c + 0.5 * d * n};
-    state.radius = {ai, aj};
-    state.vel.assign(2, Vec3::Zero());
-    state.spin.assign(2, Vec3::Zero());
-    state.image_offset.assign(2, Vec3::Zero());
-    state.image_z.assign(2, 0);
-    state.nonaffine.assign(2, Vec3::Zero());
+    state = state_at_rest(40.0, {c - 0.5 * d * n, c + 0.5 * d * n}, {ai, aj});
   }
   // Geometry as stored (positions carry round-off of order 1e-15 * 20): the test measures the
   // gap and normal from the positions, and compares physics against the formulas at that gap.

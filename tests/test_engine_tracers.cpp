@@ -21,17 +21,10 @@ constexpr double pi = 3.14159265358979323846;
 // ever listed, however far the flow carries them in x and y. Tracer 3 starts next to a z face
 // with a velocity towards it, and is carried through it during the transient.
 State tracers(bool up) {
-  State s;
-  s.box.L = 40.0;
-  s.pos = {Vec3(3.0, 4.0, 7.0), Vec3(20.0, 31.0, 15.5), Vec3(35.0, 12.0, 27.0), Vec3(11.0, 22.0, up ? 39.95 : 0.05)};
-  s.radius = {1.0, 1.4, 1.0, 1.4};
-  s.vel.assign(4, Vec3::Zero());
+  State s = state_at_rest(40.0, {Vec3(3.0, 4.0, 7.0), Vec3(20.0, 31.0, 15.5), Vec3(35.0, 12.0, 27.0), Vec3(11.0, 22.0, up ? 39.95 : 0.05)},
+                          {1.0, 1.4, 1.0, 1.4});
   s.vel[0] = Vec3(0.3, -0.2, 0.1);
   s.vel[3] = Vec3(0.0, 0.0, up ? 0.6 : -0.6);   // travels v_z tau = 0.26 in z before it stops
-  s.spin.assign(4, Vec3::Zero());
-  s.image_offset.assign(4, Vec3::Zero());
-  s.image_z.assign(4, 0);
-  s.nonaffine.assign(4, Vec3::Zero());
   return s;
 }
 
