@@ -2,18 +2,12 @@
 
 #include <algorithm>
 #include <atomic>
-#include <cerrno>
 #include <csignal>
 #include <chrono>
 #include <condition_variable>
-#include <cstring>
 #include <map>
 #include <set>
 #include <thread>
-
-#include <fcntl.h>
-#include <sys/file.h>
-#include <unistd.h>
 
 #include <fmt/format.h>
 #include <omp.h>
@@ -21,6 +15,7 @@
 #include "sweep/console.hpp"
 #include "sweep/cost_model.hpp"
 #include "sweep/database.hpp"
+#include "sweep/database_lock.hpp"
 #include "sweep/grid.hpp"
 #include "sweep/preshear_store.hpp"
 #include "sweep/progress.hpp"
@@ -31,32 +26,6 @@
 
 namespace shearfarm {
 namespace {
-
-// One sweep per database at a time (the one-writer rule across processes). flock is released
-// by the kernel when the process dies, so a killed sweep never leaves a stale lock.
-class DatabaseLock {
- public:
-  explicit DatabaseLock(const std::filesystem::path& file) {
-    fd_ = ::open(file.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
-    if (fd_ < 0) throw std::runtime_error(fmt::format("cannot open {}: {}", file.string(), std::strerror(errno)));
-    if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
-      char pid[32] = {};
-      (void)!::pread(fd_, pid, sizeof pid - 1, 0);
-      ::close(fd_);
-      throw std::runtime_error(fmt::format("another sweep (pid {}) is writing to this database; lock file {}",
-                                           pid[0] ? pid : "unknown", file.string()));
-    }
-    const std::string me = std::to_string(::getpid());
-    (void)!::ftruncate(fd_, 0);
-    (void)!::pwrite(fd_, me.data(), me.size(), 0);
-  }
-  ~DatabaseLock() { ::close(fd_); }
-  DatabaseLock(const DatabaseLock&) = delete;
-  DatabaseLock& operator=(const DatabaseLock&) = delete;
-
- private:
-  int fd_ = -1;
-};
 
 std::vector<PlannedRun> plan(const Grid& grid, const CostModel& cost) {
   std::vector<PlannedRun> runs;
@@ -69,6 +38,33 @@ std::vector<PlannedRun> plan(const Grid& grid, const CostModel& cost) {
     r.cost_seconds = cost.measured_seconds(s);
     runs.push_back(std::move(r));
   }
+  return runs;
+}
+
+// The runs of the shard, in grid order; logs how the grid splits, and warns when keeping
+// pre-shear groups together makes the shards uneven (idle nodes of a job array).
+std::vector<PlannedRun> shard_runs(std::vector<PlannedRun> runs, const Shard& shard, spdlog::logger& log) {
+  std::map<long long, int> sizes;   // shard -> runs, for the shards that get any
+  std::set<std::string> groups;
+  for (const PlannedRun& r : runs) {
+    ++sizes[shard_of(r, shard.count, shard.by)];
+    groups.insert(shard_key(r, shard.by));
+  }
+  const long long idle = shard.count - static_cast<long long>(sizes.size());
+  int largest = 0;
+  for (const auto& [k, n] : sizes) largest = std::max(largest, n);
+  const std::size_t all = runs.size();
+  std::erase_if(runs, [&](const PlannedRun& r) { return !in_shard(r, shard); });
+  log.info("shard {} by {} key: {} of the grid's {} runs; the grid's {} {} split into shards of up to {} runs{}",
+           shard.text(), to_string(shard.by), runs.size(), all, groups.size(),
+           shard.by == ShardBy::preshear ? "pre-shear groups" : "runs", largest,
+           idle > 0 ? fmt::format(", {} of {} shards get none", idle, shard.count) : "");
+  const double mean = static_cast<double>(all) / static_cast<double>(shard.count);
+  if (shard.by == ShardBy::preshear && all > groups.size() && (idle > 0 || largest > 2 * mean))
+    log.warn("shard {}: uneven shards ({} of {} get no runs, the largest {} runs against a mean of {:.1f}), as "
+             "the grid's {} runs fall into only {} groups by pre-shear state, each group kept in one shard; "
+             "--shard-by run spreads the runs evenly, each shard computing the pre-shears its runs need",
+             shard.text(), idle, shard.count, largest, mean, all, groups.size());
   return runs;
 }
 
@@ -140,10 +136,12 @@ SweepSummary run_sweep(const SweepOptions& options) {
       if (f.path().extension() == ".failed") std::filesystem::remove(f.path());
 
   const CostModel cost;
-  const std::vector<PlannedRun> runs = plan(grid, cost);
+  std::vector<PlannedRun> runs = plan(grid, cost);
   const int jobs = options.jobs > 0 ? options.jobs : omp_get_num_procs();
   SweepSummary summary;
   summary.grid_name = grid.name;
+  summary.grid_total = static_cast<int>(runs.size());
+  if (options.shard) runs = shard_runs(std::move(runs), *options.shard, *log.logger);
   summary.total = static_cast<int>(runs.size());
   summary.sweep_id = db.begin_sweep(grid.name, grid.text, jobs, summary.total);
   const std::vector<RunState> states = db.register_runs(summary.sweep_id, runs);
@@ -168,8 +166,9 @@ SweepSummary run_sweep(const SweepOptions& options) {
     return runs[a].key < runs[b].key;
   });
 
-  log.logger->info("grid {} ({}): {} runs, {} done before, {} failed before{}, {} to run on {} threads; database {}",
-                   grid.name, grid.source, summary.total, summary.skipped_done, summary.skipped_failed,
+  log.logger->info("grid {} ({}){}: {} runs, {} done before, {} failed before{}, {} to run on {} threads; database {}",
+                   grid.name, grid.source, options.shard ? " shard " + options.shard->text() : "", summary.total,
+                   summary.skipped_done, summary.skipped_failed,
                    summary.skipped_failed && !options.retry_failed ? " (use --retry-failed to rerun them)" : "",
                    todo.size(), jobs, options.db.string());
 

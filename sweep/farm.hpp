@@ -1,8 +1,12 @@
 #pragma once
 // The sweep: a grid's runs keyed and registered in the database, the unfinished ones ordered
-// longest-first by the cost model and farmed out to an OpenMP team, one run per thread.
+// longest-first by the cost model and farmed out to an OpenMP team, one run per thread. With a
+// shard, only the grid's runs that fall in it (sweep/shard.hpp).
 #include <filesystem>
+#include <optional>
 #include <string>
+
+#include "sweep/shard.hpp"
 
 namespace shearfarm {
 
@@ -11,11 +15,13 @@ struct SweepOptions {
   std::filesystem::path db;
   int jobs = 0;                      // 0: all cores
   bool retry_failed = false;
+  std::optional<Shard> shard;        // none: the whole grid
 };
 
 struct SweepSummary {
   std::string grid_name;
-  int total = 0;           // runs in the grid
+  int total = 0;           // runs in the grid (in the shard, with one)
+  int grid_total = 0;      // runs in the whole grid
   int skipped_done = 0;    // finished before this sweep
   int skipped_failed = 0;  // failed before and not retried
   int executed = 0;        // runs this sweep worked on
