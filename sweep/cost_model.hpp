@@ -7,8 +7,9 @@ namespace shearfarm {
 
 struct CostModel {
   // Calibration: microseconds per particle per time step of the explicit integrator at
-  // phi = 0.5 (first guess; `shearfarm run --json` prints us_per_step to recalibrate).
-  double us_per_particle_step = 0.5;
+  // phi = 0.5, mu = 0 (measured: 120 us/step at N = 500, phi 0.5, mu 0.5 with the default build;
+  // `shearfarm run --json` prints us_per_step to recalibrate).
+  double us_per_particle_step = 0.2;
 
   // Seconds to simulate `strain` strain units of this scene.
   double seconds(const Scene& s, double strain) const;
