@@ -1,0 +1,149 @@
+// Per-cycle rheology from stress histories (engine/rheology.hpp; paper §2.1): synthetic signals
+// with known moduli pass through the same CycleAccumulator the simulation uses. Uniform sampling
+// over whole cycles makes the rectangle rule exact for trigonometric polynomials of degree below
+// the sample count, so harmonics drop out and the moduli come back to round-off.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <random>
+
+#include "engine/protocol.hpp"
+#include "engine/rheology.hpp"
+#include "engine/simulation.hpp"
+
+using namespace shearfarm;
+
+namespace {
+constexpr double pi = 3.14159265358979323846;
+constexpr int samples = 2000;   // per cycle
+
+Scene scene_of(Protocol p) {
+  Scene s;
+  s.protocol = p;
+  s.gamma0 = 0.7;
+  return s;
+}
+}  // namespace
+
+TEST_CASE("OS: eta' and eta'' are the first Fourier harmonic of sigma_yz", "[rheology]") {
+  const Scene sc = scene_of(Protocol::oscillatory);
+  const ShearProtocol proto(sc, false);
+  const double w = sc.omega(), g0 = sc.gamma0, T = sc.cycle_period(), dt = T / samples;
+  const double G = 3.5, eta1 = 12.25;   // storage modulus G' and dynamic viscosity eta'
+  CycleAccumulator acc(sc.protocol, g0, w, sc.shear_rate);
+  for (int k = 1; k <= samples; ++k) {
+    const double t = k * dt;
+    const ShearState sh = proto.at(t);
+    // sigma_yz = gamma0 (G' sin wt + w eta' cos wt) plus higher harmonics and an offset.
+    const double s = g0 * (G * std::sin(w * t) + w * eta1 * std::cos(w * t)) + 0.3 * std::sin(2 * w * t) +
+                     0.2 * std::cos(3 * w * t) + 0.05 * std::sin(7 * w * t) + 0.1;
+    Mat3 hydro = Mat3::Zero(), contact = Mat3::Zero();
+    hydro(1, 2) = hydro(2, 1) = 0.75 * s;   // split between parts: the parts must add up
+    contact(1, 2) = contact(2, 1) = 0.25 * s;
+    acc.add(hydro, contact, sh, 0.0, dt);
+  }
+  const CycleRecord c = acc.finish();
+  CHECK(c.eta_prime.total == Approx(eta1).epsilon(1e-12));
+  CHECK(c.eta_dprime.total == Approx(G / w).epsilon(1e-12));
+  CHECK(c.eta_prime.hydro == Approx(0.75 * eta1).epsilon(1e-12));
+  CHECK(c.eta_prime.contact == Approx(0.25 * eta1).epsilon(1e-12));
+  CHECK(c.eta_star.total == Approx(std::hypot(eta1, G / w)).epsilon(1e-12));
+  CHECK(c.eta_star.hydro + c.eta_star.contact == Approx(c.eta_star.total).epsilon(1e-12));
+}
+
+TEST_CASE("OS with noise: the Fourier estimate stays within the noise's standard error", "[rheology]") {
+  const Scene sc = scene_of(Protocol::oscillatory);
+  const ShearProtocol proto(sc, false);
+  const double w = sc.omega(), g0 = sc.gamma0, T = sc.cycle_period(), dt = T / samples;
+  const double eta1 = 12.25, noise = 0.5;
+  std::mt19937_64 rng(3);
+  std::normal_distribution<double> nd(0.0, noise);
+  CycleAccumulator acc(sc.protocol, g0, w, sc.shear_rate);
+  for (int k = 1; k <= samples; ++k) {
+    const double t = k * dt;
+    Mat3 hydro = Mat3::Zero();
+    hydro(1, 2) = g0 * w * eta1 * std::cos(w * t) + nd(rng);
+    acc.add(hydro, Mat3::Zero(), proto.at(t), 0.0, dt);
+  }
+  const CycleRecord c = acc.finish();
+  // eta' = (2/(M g0 w)) sum s_k cos: white noise gives a standard error noise sqrt(2/M)/(g0 w).
+  const double se = noise * std::sqrt(2.0 / samples) / (g0 * w);
+  CHECK(std::abs(c.eta_prime.total - eta1) < 5 * se);
+  CHECK(std::abs(c.eta_dprime.total) < 5 * se);
+}
+
+TEST_CASE("RS and RRS: the rotating frame gives eta' = <sigma'_fg>/(g0 w), eta'' = -<sigma'_vg>/(g0 w), N1, N2", "[rheology]") {
+  for (Protocol p : {Protocol::rotary, Protocol::reversible_rotary}) {
+    const Scene sc = scene_of(p);
+    const ShearProtocol proto(sc, false);
+    const double w = sc.omega(), g0 = sc.gamma0, T = sc.cycle_period(), dt = T / samples;
+    const double eta1 = 9.5, eta2 = 1.25, ff = -4.0, vv = -1.5, gg = -6.0;   // rotating-frame stresses
+    CycleAccumulator acc(p, g0, w, sc.shear_rate);
+    for (int k = 1; k <= samples; ++k) {
+      const double t = k * dt;
+      const ShearState sh = proto.at(t);
+      const double a = sh.flow_angle, sn = std::sin(a), cs = std::cos(a);
+      // Built in the rotating frame (flow f = (sin a, cos a, 0), vorticity v = (cos a, -sin a, 0)),
+      // with a harmonic riding on sigma'_fg, then turned into the lab frame.
+      const double fg = g0 * w * eta1 + 0.4 * std::cos(2 * w * t), vg = -g0 * w * eta2;
+      Mat3 s = Mat3::Zero();
+      s(0, 2) = s(2, 0) = fg * sn + vg * cs;
+      s(1, 2) = s(2, 1) = fg * cs - vg * sn;
+      s(0, 0) = vv * cs * cs + ff * sn * sn;
+      s(1, 1) = vv * sn * sn + ff * cs * cs;
+      s(0, 1) = s(1, 0) = (ff - vv) * sn * cs;
+      s(2, 2) = gg;
+      acc.add(s, Mat3::Zero(), sh, 0.0, dt);
+    }
+    const CycleRecord c = acc.finish();
+    INFO(to_string(p));
+    CHECK(c.eta_prime.total == Approx(eta1).epsilon(1e-10));
+    CHECK(c.eta_dprime.total == Approx(eta2).epsilon(1e-10));
+    CHECK(c.N1.total == Approx((ff - gg) / sc.shear_rate).epsilon(1e-10));
+    CHECK(c.N2.total == Approx((gg - vv) / sc.shear_rate).epsilon(1e-10));
+  }
+}
+
+TEST_CASE("rotate_stress is a rotation: invariants are kept and OS reads the lab frame", "[rheology]") {
+  Mat3 s;
+  s << 1.0, 0.2, 0.3, 0.2, 2.0, 0.5, 0.3, 0.5, 3.0;
+  const RotatedStress r0 = rotate_stress(s, 0.0);
+  CHECK(r0.ff == s(1, 1));
+  CHECK(r0.vv == s(0, 0));
+  CHECK(r0.gg == s(2, 2));
+  CHECK(r0.fg == s(1, 2));
+  CHECK(r0.vg == s(0, 2));
+  for (double a : {0.3, 1.7, 4.0}) {
+    const RotatedStress r = rotate_stress(s, a);
+    CHECK(r.ff + r.vv == Approx(s(0, 0) + s(1, 1)).epsilon(1e-14));
+    CHECK(r.fg * r.fg + r.vg * r.vg == Approx(s(0, 2) * s(0, 2) + s(1, 2) * s(1, 2)).epsilon(1e-14));
+  }
+}
+
+TEST_CASE("drag-only tracers without inertia give a zero stroboscopic MSD under OS and RS", "[rheology][msd]") {
+  // Inertialess tracers follow the imposed flow exactly, and the strain returns to zero at every
+  // cycle end: the stroboscopic displacements vanish to round-off, so must D_eff.
+  for (Protocol p : {Protocol::oscillatory, Protocol::rotary}) {
+    Scene sc;
+    sc.protocol = p;
+    sc.integrator = IntegratorKind::inertialess;
+    sc.stokes = 0.0;
+    sc.gamma0 = 2.0;
+    sc.phi = 0.01;
+    sc.particles = 4;
+    sc.h_out = 1e-3;
+    sc.h_in = 1e-4;
+    sc.dt = 1.0;   // no pairs and no inertia: any step is exact for the affine motion
+    sc.strain = 10 * sc.strain_per_cycle();
+    State s = state_at_rest(40.0, {Vec3(3, 4, 7), Vec3(20, 31, 15.5), Vec3(35, 12, 27), Vec3(11, 22, 39.5)}, {1.0, 1.4, 1.0, 1.4});
+    Simulation sim(sc, s, true);
+    while (sim.advance_cycle()) {
+    }
+    const RunResult r = sim.result();
+    INFO(to_string(p));
+    REQUIRE(r.cycles == 10);
+    REQUIRE_FALSE(r.msd.empty());
+    for (const MsdPoint& m : r.msd) CHECK(m.msd < 1e-20);
+    CHECK(std::abs(r.D_eff.value) < 1e-20);
+  }
+}
