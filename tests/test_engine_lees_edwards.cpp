@@ -343,9 +343,10 @@ TEST_CASE("the Verlet list never misses an interacting pair during sheared dynam
     NeighbourList nl(sc.h_out, defaults::neighbour_skin, fm.friction());
     ShearProtocol proto(sc, false);
     auto integ = make_integrator(IntegratorKind::implicit);
-    // The implicit scheme's default dt (0.019, 1.9e-4 strain a step): 3000 steps carry 0.57
-    // strain units, several list rebuilds.
-    const double dt = default_time_step(sc);
+    // Twice the implicit scheme's default dt (0.019, 1.9e-4 strain a step): 3000 steps carry
+    // 0.57 strain units, several list rebuilds.
+    sc.integrator = IntegratorKind::implicit;
+    const double dt = 2.0 * default_time_step(sc);
     StepContext ctx{s, fm, nl, proto, {0.0, 0.0}, dt, 0, sc.density()};
     integ->start(ctx);
     long long missed = 0;
