@@ -28,7 +28,10 @@
 #include "sweep/scene_io.hpp"
 #include "sweep/shard.hpp"
 
+#include "process_support.hpp"
+
 namespace fs = std::filesystem;
+namespace test = shearfarm::test;
 using namespace std::chrono_literals;
 
 namespace {
@@ -59,84 +62,22 @@ checkpoint_cycles = 1
 )";
 constexpr int grid_runs = 10;
 
-fs::path make_temp_dir() {
-  std::string templ = (fs::temp_directory_path() / "shearfarm-shard-XXXXXX").string();
-  REQUIRE(mkdtemp(templ.data()) != nullptr);
-  return templ;
-}
+using namespace shearfarm::test;   // read_file, write_file, Environment, Outcome, dump, count
+
+constexpr std::chrono::seconds process_timeout = 120s;
 
 // All tests share one scratch directory, removed at exit.
-const fs::path& scratch() {
-  static const fs::path dir = make_temp_dir();
-  static const struct Cleanup {
-    ~Cleanup() { fs::remove_all(dir); }
-  } cleanup;
-  return dir;
-}
+const fs::path& scratch() { return test::scratch("shearfarm-shard"); }
 
-std::string read_file(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
-
-void write_file(const fs::path& p, const std::string& text) { std::ofstream(p, std::ios::binary) << text; }
-
-// Environment changes for the child: a value sets the variable, nullopt removes it.
-using Environment = std::vector<std::pair<std::string, std::optional<std::string>>>;
-
-// The shearfarm binary with arguments, stdout and stderr to files. The SLURM array variables of
-// a test run inside a job never leak into the child unless given.
-pid_t spawn(const std::vector<std::string>& args, const fs::path& out, const fs::path& err, const Environment& env) {
-  const pid_t pid = fork();
-  REQUIRE(pid >= 0);
-  if (pid == 0) {
-    const int o = ::open(out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    const int e = ::open(err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    ::dup2(o, 1);
-    ::dup2(e, 2);
-    for (const char* v : {"SLURM_ARRAY_TASK_ID", "SLURM_ARRAY_TASK_COUNT", "SLURM_ARRAY_TASK_MIN",
-                          "SLURM_ARRAY_TASK_MAX", "SLURM_ARRAY_TASK_STEP"})
-      ::unsetenv(v);
-    for (const auto& [name, value] : env) {
-      if (value) ::setenv(name.c_str(), value->c_str(), 1);
-      else ::unsetenv(name.c_str());
-    }
-    std::vector<char*> argv;
-    std::string bin = SHEARFARM_BINARY;
-    argv.push_back(bin.data());
-    std::vector<std::string> copy = args;
-    for (std::string& a : copy) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    ::execv(bin.c_str(), argv.data());
-    std::_Exit(127);
-  }
-  return pid;
-}
-
-// Exit code, or 128 + signal; kills the child and fails the test after `timeout`.
-int wait_for(pid_t pid, std::chrono::seconds timeout = 120s) {
-  const auto deadline = std::chrono::steady_clock::now() + timeout;
-  int status = 0;
-  while (::waitpid(pid, &status, WNOHANG) == 0) {
-    if (std::chrono::steady_clock::now() > deadline) {
-      ::kill(pid, SIGKILL);
-      ::waitpid(pid, &status, 0);
-      FAIL("shearfarm did not finish in time");
-    }
-    std::this_thread::sleep_for(20ms);
-  }
-  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-}
-
-struct Outcome {
-  int code;
-  std::string out, err;
-};
-
+// The shearfarm binary run to its end. The SLURM array variables of a test run inside a job never
+// leak into the child unless given.
 Outcome run(const std::vector<std::string>& args, const std::string& tag, const Environment& env = {}) {
-  const fs::path out = scratch() / (tag + ".out"), err = scratch() / (tag + ".err");
-  const int code = wait_for(spawn(args, out, err, env));
-  return {code, read_file(out), read_file(err)};
+  Environment child;
+  for (const char* v : {"SLURM_ARRAY_TASK_ID", "SLURM_ARRAY_TASK_COUNT", "SLURM_ARRAY_TASK_MIN",
+                        "SLURM_ARRAY_TASK_MAX", "SLURM_ARRAY_TASK_STEP"})
+    child.emplace_back(v, std::nullopt);
+  child.insert(child.end(), env.begin(), env.end());
+  return test::run(scratch(), args, tag, process_timeout, child);
 }
 
 fs::path grid_file() {
@@ -169,47 +110,6 @@ void merge_ok(const fs::path& out, const std::vector<fs::path>& inputs, const st
   const Outcome o = merge(out, inputs, tag);
   INFO(tag << ": " << o.out << o.err);
   REQUIRE(o.code == 0);
-}
-
-// Every row of a query, each value encoded exactly (doubles by their bits).
-std::vector<std::string> dump(const fs::path& db, const std::string& query) {
-  sqlite3* c = nullptr;
-  REQUIRE(sqlite3_open_v2(db.c_str(), &c, SQLITE_OPEN_READONLY, nullptr) == SQLITE_OK);
-  sqlite3_stmt* st = nullptr;
-  INFO(query << ": " << sqlite3_errmsg(c));
-  REQUIRE(sqlite3_prepare_v2(c, query.c_str(), -1, &st, nullptr) == SQLITE_OK);
-  std::vector<std::string> rows;
-  while (sqlite3_step(st) == SQLITE_ROW) {
-    std::string row;
-    for (int k = 0; k < sqlite3_column_count(st); ++k) {
-      row += std::string(sqlite3_column_name(st, k)) + "=";
-      switch (sqlite3_column_type(st, k)) {
-        case SQLITE_NULL: row += "null"; break;
-        case SQLITE_INTEGER: row += std::to_string(sqlite3_column_int64(st, k)); break;
-        case SQLITE_FLOAT: {
-          const double x = sqlite3_column_double(st, k);
-          std::uint64_t bits;
-          std::memcpy(&bits, &x, sizeof bits);
-          char buf[64];
-          std::snprintf(buf, sizeof buf, "%.17g[%016llx]", x, static_cast<unsigned long long>(bits));
-          row += buf;
-          break;
-        }
-        default: row += reinterpret_cast<const char*>(sqlite3_column_text(st, k));
-      }
-      row += " ";
-    }
-    rows.push_back(row);
-  }
-  sqlite3_finalize(st);
-  sqlite3_close(c);
-  return rows;
-}
-
-long long count(const fs::path& db, const std::string& query) {
-  const auto rows = dump(db, query);
-  REQUIRE(rows.size() == 1);
-  return std::stoll(rows[0].substr(rows[0].find('=') + 1));
 }
 
 std::set<std::string> column_set(const fs::path& db, const std::string& query) {

@@ -28,7 +28,10 @@
 #include "engine/simulation.hpp"
 #include "sweep/checkpoint.hpp"
 
+#include "process_support.hpp"
+
 namespace fs = std::filesystem;
+namespace test = shearfarm::test;
 using namespace std::chrono_literals;
 
 namespace {
@@ -55,73 +58,17 @@ checkpoint_cycles = 1
 )";
 constexpr int tiny_runs = 5;
 
-fs::path make_temp_dir() {
-  std::string templ = (fs::temp_directory_path() / "shearfarm-sweep-XXXXXX").string();
-  REQUIRE(mkdtemp(templ.data()) != nullptr);
-  return templ;
-}
+using namespace shearfarm::test;   // read_file, write_file, spawn, Outcome, dump, count
+
+constexpr std::chrono::seconds process_timeout = 300s;
 
 // All tests share one scratch directory, removed at exit.
-const fs::path& scratch() {
-  static const fs::path dir = make_temp_dir();
-  static const struct Cleanup {
-    ~Cleanup() { fs::remove_all(dir); }
-  } cleanup;
-  return dir;
-}
+const fs::path& scratch() { return test::scratch("shearfarm-sweep"); }
 
-std::string read_file(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
-
-void write_file(const fs::path& p, const std::string& text) { std::ofstream(p, std::ios::binary) << text; }
-
-// The shearfarm binary with arguments, stdout and stderr to files.
-pid_t spawn(const std::vector<std::string>& args, const fs::path& out, const fs::path& err) {
-  const pid_t pid = fork();
-  REQUIRE(pid >= 0);
-  if (pid == 0) {
-    const int o = ::open(out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    const int e = ::open(err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    ::dup2(o, 1);
-    ::dup2(e, 2);
-    std::vector<char*> argv;
-    std::string bin = SHEARFARM_BINARY;
-    argv.push_back(bin.data());
-    std::vector<std::string> copy = args;
-    for (std::string& a : copy) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    ::execv(bin.c_str(), argv.data());
-    std::_Exit(127);
-  }
-  return pid;
-}
-
-// Exit code, or 128 + signal; kills the child and fails the test after `timeout`.
-int wait_for(pid_t pid, std::chrono::seconds timeout = 300s) {
-  const auto deadline = std::chrono::steady_clock::now() + timeout;
-  int status = 0;
-  while (::waitpid(pid, &status, WNOHANG) == 0) {
-    if (std::chrono::steady_clock::now() > deadline) {
-      ::kill(pid, SIGKILL);
-      ::waitpid(pid, &status, 0);
-      FAIL("shearfarm did not finish in time");
-    }
-    std::this_thread::sleep_for(20ms);
-  }
-  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-}
-
-struct Outcome {
-  int code;
-  std::string out, err;
-};
+int wait_for(pid_t pid) { return test::wait_for(pid, process_timeout); }
 
 Outcome run(const std::vector<std::string>& args, const std::string& tag) {
-  const fs::path out = scratch() / (tag + ".out"), err = scratch() / (tag + ".err");
-  const int code = wait_for(spawn(args, out, err));
-  return {code, read_file(out), read_file(err)};
+  return test::run(scratch(), args, tag, process_timeout);
 }
 
 std::vector<std::string> sweep_args(const fs::path& grid, const fs::path& db, std::vector<std::string> extra = {}) {
@@ -134,46 +81,6 @@ fs::path tiny_grid_file() {
   const fs::path p = scratch() / "tiny.toml";
   if (!fs::exists(p)) write_file(p, tiny_grid);
   return p;
-}
-
-// Every row of a query, each value encoded exactly (doubles by their bits).
-std::vector<std::string> dump(const fs::path& db, const std::string& query) {
-  sqlite3* c = nullptr;
-  REQUIRE(sqlite3_open_v2(db.c_str(), &c, SQLITE_OPEN_READONLY, nullptr) == SQLITE_OK);
-  sqlite3_stmt* st = nullptr;
-  REQUIRE(sqlite3_prepare_v2(c, query.c_str(), -1, &st, nullptr) == SQLITE_OK);
-  std::vector<std::string> rows;
-  while (sqlite3_step(st) == SQLITE_ROW) {
-    std::string row;
-    for (int k = 0; k < sqlite3_column_count(st); ++k) {
-      row += std::string(sqlite3_column_name(st, k)) + "=";
-      switch (sqlite3_column_type(st, k)) {
-        case SQLITE_NULL: row += "null"; break;
-        case SQLITE_INTEGER: row += std::to_string(sqlite3_column_int64(st, k)); break;
-        case SQLITE_FLOAT: {
-          const double x = sqlite3_column_double(st, k);
-          std::uint64_t bits;
-          std::memcpy(&bits, &x, sizeof bits);
-          char buf[64];
-          std::snprintf(buf, sizeof buf, "%.17g[%016llx]", x, static_cast<unsigned long long>(bits));
-          row += buf;
-          break;
-        }
-        default: row += reinterpret_cast<const char*>(sqlite3_column_text(st, k));
-      }
-      row += " ";
-    }
-    rows.push_back(row);
-  }
-  sqlite3_finalize(st);
-  sqlite3_close(c);
-  return rows;
-}
-
-long long count(const fs::path& db, const std::string& query) {
-  const auto rows = dump(db, query);
-  REQUIRE(rows.size() == 1);
-  return std::stoll(rows[0].substr(rows[0].find('=') + 1));
 }
 
 // What must survive any interruption bit for bit (wall times excepted).
