@@ -7,4 +7,5 @@ void register_run(CLI::App& app);       // app/cmd_run.cpp
 void register_sweep(CLI::App& app);     // app/cmd_sweep.cpp: sweep, status, merge
 void register_report(CLI::App& app);    // app/cmd_report.cpp
 void register_converge(CLI::App& app);  // app/cmd_converge.cpp
+void register_stability(CLI::App& app); // app/cmd_stability.cpp
 }  // namespace shearfarm::cli

@@ -11,6 +11,7 @@ int main(int argc, char** argv) {
   shearfarm::cli::register_sweep(app);
   shearfarm::cli::register_report(app);
   shearfarm::cli::register_converge(app);
+  shearfarm::cli::register_stability(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

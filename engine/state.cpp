@@ -59,33 +59,46 @@ State random_state(int particles, double phi, double radius_ratio, std::uint64_t
   std::uniform_real_distribution<double> uni(0.0, s.box.L);
   s.pos.resize(particles);
   for (auto& p : s.pos) p = Vec3(uni(rng), uni(rng), uni(rng));
-  // Remove overlaps by steepest descent on the harmonic overlap energy: the result is a random
-  // non-overlapping packing (the descent only separates, it imposes no order).
-  const double target = 1e-9;
+  // Remove overlaps by steepest descent on the harmonic overlap energy. The descent only
+  // separates, it imposes no order: the result is a random non-overlapping packing. Dense packings
+  // (phi >= 0.58) jam when relaxed at full size at once: then the spheres grow to full size in
+  // stages from the same start.
+  const std::vector<Vec3> start = s.pos;
+  const std::vector<double> full = s.radius;
   std::vector<Vec3> push(particles);
-  for (int iter = 0; iter < 200000; ++iter) {
-    double worst = 0;
-    for (auto& v : push) v.setZero();
-    for (const PairIndex& pr : NeighbourList::pairs_within(s, 0.0)) {
-      int kz;
-      const Vec3 r = s.box.min_image(s.pos[pr.i], s.pos[pr.j], kz);
-      const double d = r.norm();
-      const double overlap = s.radius[pr.i] + s.radius[pr.j] - d;
-      if (overlap <= 0) continue;
-      worst = std::max(worst, overlap);
-      // Push a little beyond contact so that the packing ends strictly separated.
-      const Vec3 dir = d > 1e-12 ? Vec3(r / d) : Vec3(1, 0, 0);
-      const Vec3 f = 0.5 * (overlap + 1e-6) * dir;
-      push[pr.i] -= f;
-      push[pr.j] += f;
+  auto relax = [&](double scale, double target, double step, int max_iter) {
+    for (int i = 0; i < particles; ++i) s.radius[i] = scale * full[i];
+    for (int iter = 0; iter < max_iter; ++iter) {
+      double worst = 0;
+      for (auto& v : push) v.setZero();
+      for (const PairIndex& pr : NeighbourList::pairs_within(s, 0.0)) {
+        int kz;
+        const Vec3 r = s.box.min_image(s.pos[pr.i], s.pos[pr.j], kz);
+        const double d = r.norm();
+        const double overlap = s.radius[pr.i] + s.radius[pr.j] - d;
+        if (overlap <= 0) continue;
+        worst = std::max(worst, overlap);
+        // Push a little beyond contact so that the packing ends strictly separated.
+        const Vec3 dir = d > 1e-12 ? Vec3(r / d) : Vec3(1, 0, 0);
+        const Vec3 f = 0.5 * (overlap + 1e-6) * dir;
+        push[pr.i] -= f;
+        push[pr.j] += f;
+      }
+      if (worst < target) return true;
+      Vec3 off;
+      for (int i = 0; i < particles; ++i) {
+        s.pos[i] += step * push[i];
+        s.box.wrap(s.pos[i], off);
+      }
     }
-    if (worst < target) break;
-    if (iter == 199999) throw std::runtime_error("random_state: could not remove overlaps at phi = " + std::to_string(phi));
-    Vec3 off;
-    for (int i = 0; i < particles; ++i) {
-      s.pos[i] += 0.9 * push[i];
-      s.box.wrap(s.pos[i], off);
-    }
+    return false;
+  };
+  if (!relax(1.0, 1e-9, 0.9, 20000)) {
+    s.pos = start;
+    bool ok = true;
+    for (double scale : {0.80, 0.88, 0.94, 0.98}) ok = ok && relax(scale, 1e-3, 0.6, 100000);
+    if (!ok || !relax(1.0, 1e-9, 0.6, 100000))
+      throw std::runtime_error("random_state: could not remove overlaps at phi = " + std::to_string(phi));
   }
   return state_at_rest(s.box.L, std::move(s.pos), std::move(s.radius));
 }
