@@ -33,6 +33,11 @@ void write_scene(Writer& w, const Scene& s) {
   w.pod(s.init_file.has_value()); w.str(s.init_file.value_or(""));
 }
 
+// The per-cycle rheology accumulator of a scene's measured phase (ss has no frequency).
+CycleAccumulator accumulator_for(const Scene& scene) {
+  return CycleAccumulator(scene.protocol, scene.gamma0, scene.protocol == Protocol::steady ? 0.0 : scene.omega(), scene.shear_rate);
+}
+
 Scene read_scene(Reader& r) {
   Scene s;
   s.protocol = static_cast<Protocol>(r.pod<int>());
@@ -113,7 +118,7 @@ struct Simulation::Impl {
     origin = state.strain;
     state.time = 0;
     max_cycles = static_cast<int>(std::ceil(scene.strain / scene.strain_per_cycle() - 1e-9));
-    acc = CycleAccumulator(scene.protocol, scene.gamma0, scene.protocol == Protocol::steady ? 0.0 : scene.omega(), scene.shear_rate);
+    acc = accumulator_for(scene);
     snapshots.clear();
     snapshots.push_back(stroboscopic());
     auto ctx = context();
@@ -353,7 +358,7 @@ Simulation Simulation::load(const std::string& bytes) {
   m.protocol.emplace(scene, m.preshear);
   if (!m.preshear) {
     const auto sums = m.acc.sums;
-    m.acc = CycleAccumulator(scene.protocol, scene.gamma0, scene.protocol == Protocol::steady ? 0.0 : scene.omega(), scene.shear_rate);
+    m.acc = accumulator_for(scene);
     m.acc.sums = sums;
   }
   m.neighbours.update(m.state, true);
