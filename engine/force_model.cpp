@@ -55,6 +55,10 @@ void ForceModel::compute_impl(const State& s, const std::vector<Vec3>& u, const 
   out.contacts = 0;
   const bool drag = mode == ForceMode::all;
   const bool apply_lub = mode == ForceMode::all;
+  // Recording for an implicit integrator: the springs stay frozen here and their stiffness goes
+  // into the record; the integrator advances them with the new velocities.
+  const double implicit_dt = mode == ForceMode::contacts_and_record ? spring_dt : 0.0;
+  const double advance_dt = mode == ForceMode::contacts_and_record ? 0.0 : spring_dt;
   if (resistance) resistance->clear();
 
   // One-body drag.
@@ -103,7 +107,7 @@ void ForceModel::compute_impl(const State& s, const std::vector<Vec3>& u, const 
       }
       sl.noalias() += Fi * r.transpose();
     }
-    if (resistance) resistance->push_back({i, j, kz, nrm, r, res});
+    if (resistance) resistance->push_back({i, j, kz, nrm, r, res, Resistance{}, -1, h});
     if (h < 0.0) {
       ++out.contacts;
       const double frac = -h / std::min(c.a_i, c.a_j);
@@ -112,10 +116,26 @@ void ForceModel::compute_impl(const State& s, const std::vector<Vec3>& u, const 
         worst_pair = static_cast<int>(m);
       }
       Vec3 Fc = contact_.normal_force(nrm, h);
+      if (resistance) {
+        ResistancePair& rec = resistance->back();
+        rec.contact = static_cast<int>(m);
+        rec.spring.xa = implicit_dt * contact_.kn;
+      }
       if constexpr (Friction) {
         Vec3 slip = v;
         if constexpr (Rotation) slip += (c.a_i * w[i] + c.a_j * w[j]).cross(nrm);
-        const Vec3 Ft = contact_.tangential_force(nrm, h, slip, spring_dt, springs[m]);
+        const Vec3 Ft = contact_.tangential_force(nrm, h, slip, advance_dt, springs[m]);
+        if (resistance && !contact_.sliding(h, springs[m])) {
+          // A sticking spring: F_t = -kt xi(n+1), xi(n+1) = xi(n) + dt slip(u), slip = v_t + (a_i w_i + a_j w_j) x n.
+          Resistance& k = resistance->back().spring;
+          const double kt = implicit_dt * contact_.kt;
+          k.ya = kt;
+          k.yb_ii = -kt * c.a_i;
+          k.yb_ji = -kt * c.a_j;
+          k.yc_ii = kt * c.a_i * c.a_i;
+          k.yc_jj = kt * c.a_j * c.a_j;
+          k.yc_ij = kt * c.a_i * c.a_j;
+        }
         Fc += Ft;
         if constexpr (Rotation) {
           const Vec3 nxF = nrm.cross(Ft);

@@ -12,10 +12,17 @@
 namespace shearfarm {
 
 // The velocity-linear (resistance) part of one lubricating pair, handed to implicit integrators.
+// For a pair in contact, `spring` holds spring_dt times the stiffness of its contact springs in
+// the same resistance form (normal kn in X^A; a sticking tangential spring kt on the contact-point
+// slip in Y^A, Y^B, Y^C), so that an integrator can take the spring forces at the new velocity:
+// F(x^n + dt u) = F(x^n) - dt K u to first order (backward Euler on the springs).
 struct ResistancePair {
   int i, j, k_z;
   Vec3 n, r;        // unit normal i -> j and separation r_j - r_i (minimum image)
-  Resistance res;
+  Resistance res;   // lubrication
+  Resistance spring{};
+  int contact = -1; // index of the pair in the neighbour list when in contact, else -1
+  double h = 0;     // gap
 };
 
 struct ForceResult {
@@ -28,7 +35,8 @@ struct ForceResult {
 
 enum class ForceMode {
   all,                 // drag + lubrication + contacts, all applied (explicit integration)
-  contacts_and_record  // contacts applied; drag left out; lubrication recorded in `resistance`
+  contacts_and_record  // contacts applied with frozen springs (spring_dt is the implicit step); drag left
+                       // out; lubrication and spring_dt times the contact stiffness recorded in `resistance`
 };
 
 class ForceModel {
@@ -39,6 +47,7 @@ class ForceModel {
   bool rotation() const { return rotation_; }
   const Lubrication& lubrication() const { return lub_; }
   double h_out() const { return lub_.h_out; }
+  const Contact& contact() const { return contact_; }
 
   // Forces at positions s.pos with velocities u, w. Springs advance by spring_dt (0: frozen).
   // Throws InstabilityError on a non-finite force or an overlap beyond the allowed fraction.

@@ -93,6 +93,9 @@ struct Contact {
     if (f > cap) xi *= cap / f;
     return -kt * xi;
   }
+
+  // A spring at its Coulomb limit slides: its force no longer grows with the slip.
+  bool sliding(double h, const Vec3& xi) const { return kt * xi.norm() >= mu * kn * std::abs(h) * (1.0 - 1e-12); }
 };
 
 // Stokes drag and torque of a sphere in the imposed flow (paper appendix A, eq. A.1).

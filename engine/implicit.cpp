@@ -1,9 +1,14 @@
-// Implicit hydrodynamics: drag and the full pairwise lubrication resistance are taken at the
-// new velocity, contacts explicitly (DESIGN.md §1; the velocity-linear part comes from
-// ForceModel as ResistancePair records). In non-affine variables u~ = u - U_inf(x), w~ = w - W_inf:
-//   (M/dt + R_drag + R_lub(x^n)) U~(n+1) = M/dt U~old + F_contact(x^n) + F_lub,imposed(x^n)
-// where F_lub,imposed is the lubrication force of the imposed relative motion (-g r_z, W_inf)
-// and U~old = U(n) - U_inf(x^n, t^{n+1}). Positions then advance with the exact affine strain
+// Implicit hydrodynamics and contacts: drag, the full pairwise lubrication resistance and the
+// contact springs are taken at the new velocity (DESIGN.md §1; the velocity-linear part comes
+// from ForceModel as ResistancePair records). The springs are linearised over the step,
+// F_c(x^n + dt u) = F_c(x^n) - dt K u (K: kn on the normal gap; kt on the contact-point slip of a
+// sticking spring; a sliding spring stays explicit at its Coulomb force), which is backward Euler
+// on the stiffest part of the model: the contact time sqrt(m/kn) no longer bounds dt.
+// In non-affine variables u~ = u - U_inf(x), w~ = w - W_inf:
+//   (M/dt + R_drag + R_lub(x^n) + dt K(x^n)) U~(n+1) = M/dt U~old + F_c(x^n) + F_imposed(x^n)
+// where F_imposed is the lubrication and spring force of the imposed relative motion
+// (-g r_z, W_inf) and U~old = U(n) - U_inf(x^n, t^{n+1}). The tangential springs then advance
+// with the slip of the new velocities. Positions then advance with the exact affine strain
 // increment plus dt u~. The inertialess limit (St -> 0) drops M/dt: R U~ = F, the resistance
 // formulation of Stokesian-dynamics-type codes. Solved by conjugate gradients, matrix-free,
 // warm-started from the previous step, with a block-Jacobi preconditioner: each particle's 6x6
@@ -24,6 +29,10 @@ namespace {
 
 using Mat6 = Eigen::Matrix<double, 6, 6>;
 using Vec6 = Eigen::Matrix<double, 6, 1>;
+
+Resistance operator+(const Resistance& a, const Resistance& b) {
+  return {a.xa + b.xa, a.ya + b.ya, a.yb_ii + b.yb_ii, a.yb_ji + b.yb_ji, a.yc_ii + b.yc_ii, a.yc_jj + b.yc_jj, a.yc_ij + b.yc_ij};
+}
 
 Mat3 cross_matrix(const Vec3& n) {
   Mat3 c;
@@ -63,8 +72,10 @@ class Implicit final : public Integrator {
     const Vec3 w_inf = ForceModel::flow_spin(sh1);
 
     ctx.neighbours.update(s);
-    // Contacts at x^n; tangential springs advance with the slip of the current velocities.
+    // Contacts at x^n with their springs frozen; their stiffness (times dt) joins the resistance.
     ctx.forces.compute(s, s.vel, s.spin, sh1, ctx.neighbours, dt, ForceMode::contacts_and_record, out_, &pairs_, ctx.step);
+    total_.resize(pairs_.size());
+    for (std::size_t m = 0; m < pairs_.size(); ++m) total_[m] = pairs_[m].res + pairs_[m].spring;
 
     // Right-hand side and the diagonal blocks.
     b_.setZero(6 * n);
@@ -85,19 +96,20 @@ class Implicit final : public Integrator {
       b_.segment<3>(6 * i) = mt * u_old + out_.force[i];
       b_.segment<3>(6 * i + 3) = rot ? Vec3(mr * w_old + out_.torque[i]) : Vec3::Zero();
     }
-    for (const ResistancePair& p : pairs_) {
+    for (std::size_t m = 0; m < pairs_.size(); ++m) {
+      const ResistancePair& p = pairs_[m];
       // Imposed relative motion of the pair: -g r_z in the plane, and the fluid spin.
       const Vec3 c(-sh1.rate[0] * p.r.z(), -sh1.rate[1] * p.r.z(), 0.0);
       Vec3 Fi, Ti = Vec3::Zero(), Tj = Vec3::Zero();
-      if (rot) Lubrication::apply<true>(p.res, p.n, c, w_inf, w_inf, Fi, Ti, Tj);
-      else Lubrication::apply<false>(p.res, p.n, c, w_inf, w_inf, Fi, Ti, Tj);
+      if (rot) Lubrication::apply<true>(total_[m], p.n, c, w_inf, w_inf, Fi, Ti, Tj);
+      else Lubrication::apply<false>(total_[m], p.n, c, w_inf, w_inf, Fi, Ti, Tj);
       b_.segment<3>(6 * p.i) += Fi;
       b_.segment<3>(6 * p.j) -= Fi;
       if (rot) {
         b_.segment<3>(6 * p.i + 3) += Ti;
         b_.segment<3>(6 * p.j + 3) += Tj;
       }
-      add_diagonal(p, rot);
+      add_diagonal(p, total_[m], rot);
     }
     // Invert the blocks once per step.
     inv_.resize(n);
@@ -112,8 +124,13 @@ class Implicit final : public Integrator {
       const double zc = s.pos[i].z() - 0.5 * L;
       dx_[i] = dt * Vec3(guess_.segment<3>(6 * i)) + Vec3(dgx * zc, dgy * zc, 0.0);
     }
-    // Lubrication stress of the new velocities on the configuration they were solved on.
-    Mat3 sl = Mat3::Zero();
+    // Lubrication stress of the new velocities on the configuration they were solved on; the
+    // contact stress gains the springs' implicit increment, and the tangential springs advance
+    // with the new contact-point slip.
+    Mat3 sl = Mat3::Zero(), sc = Mat3::Zero();
+    const Contact& contact = ctx.forces.contact();
+    auto& springs = ctx.neighbours.springs();
+    const bool friction = ctx.forces.friction();
     for (const ResistancePair& p : pairs_) {
       const Vec3 v = Vec3(guess_.segment<3>(6 * p.i)) - Vec3(guess_.segment<3>(6 * p.j)) +
                      Vec3(-sh1.rate[0] * p.r.z(), -sh1.rate[1] * p.r.z(), 0.0);
@@ -123,8 +140,17 @@ class Implicit final : public Integrator {
       if (rot) Lubrication::apply<true>(p.res, p.n, v, wi, wj, Fi, Ti, Tj);
       else Lubrication::apply<false>(p.res, p.n, v, wi, wj, Fi, Ti, Tj);
       sl.noalias() += Fi * p.r.transpose();
+      if (p.contact < 0) continue;
+      if (rot) Lubrication::apply<true>(p.spring, p.n, v, wi, wj, Fi, Ti, Tj);
+      else Lubrication::apply<false>(p.spring, p.n, v, wi, wj, Fi, Ti, Tj);
+      sc.noalias() += Fi * p.r.transpose();
+      if (friction) {
+        const Vec3 slip = v + (s.radius[p.i] * wi + s.radius[p.j] * wj).cross(p.n);
+        contact.tangential_force(p.n, p.h, slip, dt, springs[p.contact]);
+      }
     }
-    const StepStress stress{sl / s.box.volume(), out_.stress_contact, out_.contacts};
+    const double inv_v = 1.0 / s.box.volume();
+    const StepStress stress{sl * inv_v, out_.stress_contact + sc * inv_v, out_.contacts};
 
     move_particles(ctx, dx_, sh0, sh1, t1, kz_);
     for (int i = 0; i < n; ++i) {
@@ -145,21 +171,21 @@ class Implicit final : public Integrator {
   }
 
  private:
-  void add_diagonal(const ResistancePair& p, bool rot) {
+  void add_diagonal(const ResistancePair& p, const Resistance& res, bool rot) {
     const Mat3 nn = p.n * p.n.transpose();
     const Mat3 pt = Mat3::Identity() - nn;
-    const Mat3 uu = p.res.xa * nn + p.res.ya * pt;
+    const Mat3 uu = res.xa * nn + res.ya * pt;
     diag_[p.i].topLeftCorner<3, 3>() += uu;
     diag_[p.j].topLeftCorner<3, 3>() += uu;
     if (rot) {
       const Mat3 cx = cross_matrix(p.n);
       // F_i = ... - Y^B_ii [n]x w_i: R_{u_i w_i} = Y^B_ii [n]x; for j, R_{u_j w_j} = -Y^B_ji [n]x.
-      diag_[p.i].topRightCorner<3, 3>() += p.res.yb_ii * cx;
-      diag_[p.i].bottomLeftCorner<3, 3>() += (p.res.yb_ii * cx).transpose();
-      diag_[p.j].topRightCorner<3, 3>() -= p.res.yb_ji * cx;
-      diag_[p.j].bottomLeftCorner<3, 3>() -= (p.res.yb_ji * cx).transpose();
-      diag_[p.i].bottomRightCorner<3, 3>() += p.res.yc_ii * pt;
-      diag_[p.j].bottomRightCorner<3, 3>() += p.res.yc_jj * pt;
+      diag_[p.i].topRightCorner<3, 3>() += res.yb_ii * cx;
+      diag_[p.i].bottomLeftCorner<3, 3>() += (res.yb_ii * cx).transpose();
+      diag_[p.j].topRightCorner<3, 3>() -= res.yb_ji * cx;
+      diag_[p.j].bottomLeftCorner<3, 3>() -= (res.yb_ji * cx).transpose();
+      diag_[p.i].bottomRightCorner<3, 3>() += res.yc_ii * pt;
+      diag_[p.j].bottomRightCorner<3, 3>() += res.yc_jj * pt;
     }
   }
 
@@ -173,15 +199,16 @@ class Implicit final : public Integrator {
       y.segment<3>(6 * i) = (mass_[i][0] + 6.0 * defaults::pi * a) * x.segment<3>(6 * i);
       y.segment<3>(6 * i + 3) = (mass_[i][1] + (rot ? 8.0 * defaults::pi * a * a * a : 1.0)) * x.segment<3>(6 * i + 3);
     }
-    for (const ResistancePair& p : pairs_) {
+    for (std::size_t m = 0; m < pairs_.size(); ++m) {
+      const ResistancePair& p = pairs_[m];
       const Vec3 v = Vec3(x.segment<3>(6 * p.i)) - Vec3(x.segment<3>(6 * p.j));
       Vec3 Fi, Ti, Tj;
       if (rot) {
-        Lubrication::apply<true>(p.res, p.n, v, Vec3(x.segment<3>(6 * p.i + 3)), Vec3(x.segment<3>(6 * p.j + 3)), Fi, Ti, Tj);
+        Lubrication::apply<true>(total_[m], p.n, v, Vec3(x.segment<3>(6 * p.i + 3)), Vec3(x.segment<3>(6 * p.j + 3)), Fi, Ti, Tj);
         y.segment<3>(6 * p.i + 3) -= Ti;
         y.segment<3>(6 * p.j + 3) -= Tj;
       } else {
-        Lubrication::apply<false>(p.res, p.n, v, Vec3::Zero(), Vec3::Zero(), Fi, Ti, Tj);
+        Lubrication::apply<false>(total_[m], p.n, v, Vec3::Zero(), Vec3::Zero(), Fi, Ti, Tj);
       }
       y.segment<3>(6 * p.i) -= Fi;
       y.segment<3>(6 * p.j) += Fi;
@@ -228,6 +255,7 @@ class Implicit final : public Integrator {
   int iterations_ = 0;
   ForceResult out_;
   std::vector<ResistancePair> pairs_;
+  std::vector<Resistance> total_;   // lubrication plus dt times the contact stiffness
   std::vector<Mat6, Eigen::aligned_allocator<Mat6>> diag_, inv_;
   std::vector<std::array<double, 2>> mass_;
   Eigen::VectorXd guess_, b_, r_, z_, p_, ax_;
