@@ -4,6 +4,7 @@
 // finest explicit run, never trajectories, which are chaotic. Rows go to the convergence table
 // of a results database; the report draws the work-precision diagram from it.
 #include <cmath>
+#include <cstdlib>
 #include <iostream>
 #include <sstream>
 
@@ -26,6 +27,7 @@ struct ConvergeOptions {
   double preshear_strain = 2.0, strain = 10.0;
   std::vector<std::string> integrators{"explicit", "implicit", "inertialess"};
   std::vector<double> factors{0.5, 1.0, 2.0, 4.0};   // multiples of each integrator's default dt
+  std::vector<std::string> integrator_factors;       // "implicit=0.25:1:4": that integrator's own factors
   double reference_factor = 0.5;                      // reference: explicit at this multiple
   std::string db;
 };
@@ -58,6 +60,29 @@ Row run_one(Scene s, const State& start, const std::string& integrator, double d
   return row;
 }
 
+// The dt factors of one integrator: its own list from --integrator-factors, else --dt-factors.
+std::vector<double> factors_of(const ConvergeOptions& o, const std::string& integrator) {
+  for (const std::string& spec : o.integrator_factors) {
+    const auto eq = spec.find('=');
+    if (eq == std::string::npos) throw InputError("--integrator-factors: '" + spec + "' is not NAME=F1:F2:...");
+    const std::string name = spec.substr(0, eq);
+    integrator_from_string(name);   // names the allowed integrators when it is not one
+    if (name != integrator) continue;
+    std::vector<double> f;
+    std::stringstream ss(spec.substr(eq + 1));
+    std::string item;
+    while (std::getline(ss, item, ':')) {
+      char* end = nullptr;
+      const double v = std::strtod(item.c_str(), &end);
+      if (item.empty() || *end != '\0' || !(v > 0))
+        throw InputError("--integrator-factors: '" + item + "' in '" + spec + "' is not a positive number");
+      f.push_back(v);
+    }
+    return f;
+  }
+  return o.factors;
+}
+
 double deviation_sigma(const Estimate& a, const Estimate& ref) {
   const double e = std::hypot(std::isfinite(a.err) ? a.err : 0.0, std::isfinite(ref.err) ? ref.err : 0.0);
   return e > 0 ? (a.value - ref.value) / e : unknown;
@@ -80,7 +105,7 @@ void converge(const ConvergeOptions& o) {
       s.validate();
       const std::string study = fmt::format("{} phi={} mu={} gamma0={} N={} strain={}", proto, o.phi, o.mu, g0, o.particles, o.strain);
       std::cout << "== " << study << "\n";
-      // Shared pre-shear with the default (implicit) integrator.
+      // Shared pre-shear with the default integrator.
       Simulation pre(s);
       pre.run_preshear();
       const State start = pre.state();
@@ -92,7 +117,7 @@ void converge(const ConvergeOptions& o) {
       for (const auto& integ : o.integrators) {
         Scene si = s;
         si.integrator = integrator_from_string(integ);
-        for (double f : o.factors) {
+        for (double f : factors_of(o, integ)) {
           if (integ == "explicit" && f == o.reference_factor) continue;
           rows.push_back(run_one(s, start, integ, f * default_time_step(si)));
         }
@@ -142,6 +167,8 @@ void register_converge(CLI::App& app) {
   cmd->add_option("--strain", o->strain, "Measured strain of every run")->capture_default_str();
   cmd->add_option("--integrators", o->integrators)->delimiter(',');
   cmd->add_option("--dt-factors", o->factors, "Multiples of each integrator's default dt")->delimiter(',');
+  cmd->add_option("--integrator-factors", o->integrator_factors,
+                  "Per-integrator dt factors, NAME=F1:F2:... (e.g. implicit=0.25:1:4); others use --dt-factors");
   cmd->add_option("--reference-factor", o->reference_factor, "Reference: explicit at this multiple of its default dt")->capture_default_str();
   cmd->add_option("--db", o->db, "Results database to write the convergence rows into");
   cmd->callback([o]() { converge(*o); });

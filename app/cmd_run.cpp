@@ -76,6 +76,7 @@ void run_scene(RunOptions& o) {
   for (auto& [k, v] : results.items()) j[k] = v;
   j["integrator"] = to_string(s.integrator);
   j["dt"] = sim->time_step();
+  j["solver_iterations_per_step"] = r.solver_iterations;
   j["us_per_step"] = r.steps > 0 ? 1e6 * r.wall_seconds / static_cast<double>(r.steps) : 0.0;
   const double total_strain = s.preshear_strain + r.strain;
   j["strain_per_second"] = r.wall_seconds > 0 ? total_strain / r.wall_seconds : 0.0;

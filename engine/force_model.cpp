@@ -54,11 +54,12 @@ void ForceModel::compute_impl(const State& s, const std::vector<Vec3>& u, const 
   out.stress_contact.setZero();
   out.contacts = 0;
   const bool drag = mode == ForceMode::all;
+  const bool implicit_springs = mode == ForceMode::contacts_implicit_and_record;
   const bool apply_lub = mode == ForceMode::all;
   // Recording for an implicit integrator: the springs stay frozen here and their stiffness goes
   // into the record; the integrator advances them with the new velocities.
-  const double implicit_dt = mode == ForceMode::contacts_and_record ? spring_dt : 0.0;
-  const double advance_dt = mode == ForceMode::contacts_and_record ? 0.0 : spring_dt;
+  const double implicit_dt = mode == ForceMode::contacts_implicit_and_record ? spring_dt : 0.0;
+  const double advance_dt = mode == ForceMode::contacts_implicit_and_record ? 0.0 : spring_dt;
   if (resistance) resistance->clear();
 
   // One-body drag.
@@ -108,6 +109,7 @@ void ForceModel::compute_impl(const State& s, const std::vector<Vec3>& u, const 
       sl.noalias() += Fi * r.transpose();
     }
     if (resistance) resistance->push_back({i, j, kz, nrm, r, res, Resistance{}, -1, h});
+    // (`contact` and `spring` are filled below when the pair touches and the springs are implicit.)
     if (h < 0.0) {
       ++out.contacts;
       const double frac = -h / std::min(c.a_i, c.a_j);
@@ -116,7 +118,7 @@ void ForceModel::compute_impl(const State& s, const std::vector<Vec3>& u, const 
         worst_pair = static_cast<int>(m);
       }
       Vec3 Fc = contact_.normal_force(nrm, h);
-      if (resistance) {
+      if (resistance && implicit_springs) {
         ResistancePair& rec = resistance->back();
         rec.contact = static_cast<int>(m);
         rec.spring.xa = implicit_dt * contact_.kn;
@@ -125,7 +127,7 @@ void ForceModel::compute_impl(const State& s, const std::vector<Vec3>& u, const 
         Vec3 slip = v;
         if constexpr (Rotation) slip += (c.a_i * w[i] + c.a_j * w[j]).cross(nrm);
         const Vec3 Ft = contact_.tangential_force(nrm, h, slip, advance_dt, springs[m]);
-        if (resistance && !contact_.sliding(h, springs[m])) {
+        if (resistance && implicit_springs && !contact_.sliding(h, springs[m])) {
           // A sticking spring: F_t = -kt xi(n+1), xi(n+1) = xi(n) + dt slip(u), slip = v_t + (a_i w_i + a_j w_j) x n.
           Resistance& k = resistance->back().spring;
           const double kt = implicit_dt * contact_.kt;

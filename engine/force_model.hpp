@@ -35,8 +35,10 @@ struct ForceResult {
 
 enum class ForceMode {
   all,                 // drag + lubrication + contacts, all applied (explicit integration)
-  contacts_and_record  // contacts applied with frozen springs (spring_dt is the implicit step); drag left
-                       // out; lubrication and spring_dt times the contact stiffness recorded in `resistance`
+  contacts_and_record, // contacts applied (springs advance by spring_dt); drag left out; lubrication
+                       // recorded in `resistance`
+  contacts_implicit_and_record  // as contacts_and_record, but the springs stay frozen and spring_dt times
+                                // their stiffness is recorded too (the integrator advances them)
 };
 
 class ForceModel {

@@ -1,14 +1,19 @@
-// Implicit hydrodynamics and contacts: drag, the full pairwise lubrication resistance and the
-// contact springs are taken at the new velocity (DESIGN.md §1; the velocity-linear part comes
-// from ForceModel as ResistancePair records). The springs are linearised over the step,
-// F_c(x^n + dt u) = F_c(x^n) - dt K u (K: kn on the normal gap; kt on the contact-point slip of a
-// sticking spring; a sliding spring stays explicit at its Coulomb force), which is backward Euler
-// on the stiffest part of the model: the contact time sqrt(m/kn) no longer bounds dt.
-// In non-affine variables u~ = u - U_inf(x), w~ = w - W_inf:
+// Implicit hydrodynamics: drag and the full pairwise lubrication resistance are taken at the
+// new velocity (DESIGN.md §1; the velocity-linear part comes from ForceModel as ResistancePair
+// records). In non-affine variables u~ = u - U_inf(x), w~ = w - W_inf:
 //   (M/dt + R_drag + R_lub(x^n) + dt K(x^n)) U~(n+1) = M/dt U~old + F_c(x^n) + F_imposed(x^n)
-// where F_imposed is the lubrication and spring force of the imposed relative motion
-// (-g r_z, W_inf) and U~old = U(n) - U_inf(x^n, t^{n+1}). The tangential springs then advance
-// with the slip of the new velocities. Positions then advance with the exact affine strain
+// where F_imposed is the lubrication (and spring) force of the imposed relative motion
+// (-g r_z, W_inf) and U~old = U(n) - U_inf(x^n, t^{n+1}).
+// Contacts: with inertia (`implicit`) the springs are explicit (K = 0; tangential springs advance
+// with the slip of the current velocities). Taking them implicitly too was tried: backward Euler
+// damps the contact oscillations (omega dt = 0.35-0.65 at the default dt) and that numerical
+// dissipation raised eta* by 3% (phi 0.55, mu 0.5; the explicit springs: 0.1%). Without inertia
+// (`inertialess`) there are no contact oscillations and the springs relax over R/k, as short as
+// 0.014 for a tangential spring: there they are linearised over the step,
+// F_c(x^n + dt u) = F_c(x^n) - dt K u (K: kn on the normal gap; kt on the contact-point slip of a
+// sticking spring; a sliding spring stays explicit at its Coulomb force), backward Euler on the
+// stiffest part of the model, so that R/k no longer bounds dt; the tangential springs then
+// advance with the slip of the new velocities. Positions then advance with the exact affine strain
 // increment plus dt u~. The inertialess limit (St -> 0) drops M/dt: R U~ = F, the resistance
 // formulation of Stokesian-dynamics-type codes. Solved by conjugate gradients, matrix-free,
 // warm-started from the previous step, with a block-Jacobi preconditioner: each particle's 6x6
@@ -18,7 +23,6 @@
 #include <cmath>
 #include <string>
 
-#include <Eigen/Cholesky>
 #include <Eigen/Core>
 
 #include "engine/integrator.hpp"
@@ -28,16 +32,45 @@ namespace shearfarm {
 namespace {
 
 using Mat6 = Eigen::Matrix<double, 6, 6>;
-using Vec6 = Eigen::Matrix<double, 6, 1>;
 
 Resistance operator+(const Resistance& a, const Resistance& b) {
   return {a.xa + b.xa, a.ya + b.ya, a.yb_ii + b.yb_ii, a.yb_ji + b.yb_ji, a.yc_ii + b.yc_ii, a.yc_jj + b.yc_jj, a.yc_ij + b.yc_ij};
 }
 
-Mat3 cross_matrix(const Vec3& n) {
-  Mat3 c;
-  c << 0, -n.z(), n.y(), n.z(), 0, -n.x(), -n.y(), n.x(), 0;
-  return c;
+// The inverse of a symmetric positive definite 6x6 block by its Cholesky factor, A = L L^T,
+// A^-1 = L^-T L^-1: fixed-size loops (Eigen's generic paths cost more than the solve here).
+Mat6 spd_inverse(const Mat6& a) {
+  double l[6][6] = {};
+  for (int j = 0; j < 6; ++j) {
+    double d = a(j, j);
+    for (int k = 0; k < j; ++k) d -= l[j][k] * l[j][k];
+    if (!(d > 0)) throw InstabilityError("implicit solver: a diagonal block is not positive definite");
+    l[j][j] = std::sqrt(d);
+    const double inv = 1.0 / l[j][j];
+    for (int i = j + 1; i < 6; ++i) {
+      double s = a(i, j);
+      for (int k = 0; k < j; ++k) s -= l[i][k] * l[j][k];
+      l[i][j] = s * inv;
+    }
+  }
+  double m[6][6] = {};   // L^-1, lower triangular
+  for (int j = 0; j < 6; ++j) {
+    m[j][j] = 1.0 / l[j][j];
+    for (int i = j + 1; i < 6; ++i) {
+      double s = 0;
+      for (int k = j; k < i; ++k) s -= l[i][k] * m[k][j];
+      m[i][j] = s / l[i][i];
+    }
+  }
+  Mat6 out;
+  for (int i = 0; i < 6; ++i)
+    for (int j = 0; j <= i; ++j) {
+      double s = 0;
+      for (int k = i; k < 6; ++k) s += m[k][i] * m[k][j];
+      out(i, j) = s;
+      out(j, i) = s;
+    }
+  return out;
 }
 
 class Implicit final : public Integrator {
@@ -72,21 +105,25 @@ class Implicit final : public Integrator {
     const Vec3 w_inf = ForceModel::flow_spin(sh1);
 
     ctx.neighbours.update(s);
-    // Contacts at x^n with their springs frozen; their stiffness (times dt) joins the resistance.
-    ctx.forces.compute(s, s.vel, s.spin, sh1, ctx.neighbours, dt, ForceMode::contacts_and_record, out_, &pairs_, ctx.step);
+    // Contacts at x^n; implicit springs stay frozen and their stiffness (times dt) joins the resistance.
+    ctx.forces.compute(s, s.vel, s.spin, sh1, ctx.neighbours, dt,
+                       inertialess_ ? ForceMode::contacts_implicit_and_record : ForceMode::contacts_and_record, out_,
+                       &pairs_, ctx.step);
     total_.resize(pairs_.size());
     for (std::size_t m = 0; m < pairs_.size(); ++m) total_[m] = pairs_[m].res + pairs_[m].spring;
 
     // Right-hand side and the diagonal blocks.
     b_.setZero(6 * n);
     diag_.resize(n);
-    mass_.resize(n);
+    mt_.resize(n);
+    mr_.resize(n);
     for (int i = 0; i < n; ++i) {
       const double a = s.radius[i];
       const double m = 4.0 / 3.0 * defaults::pi * a * a * a * ctx.density;
       const double inert = 0.4 * m * a * a;
       const double mt = inertialess_ ? 0.0 : m / dt, mr = inertialess_ ? 0.0 : inert / dt;
-      mass_[i] = {mt, mr};
+      mt_[i] = mt;
+      mr_[i] = mr;
       Mat6& d = diag_[i];
       d.setZero();
       d.topLeftCorner<3, 3>().diagonal().setConstant(mt + 6.0 * defaults::pi * a);
@@ -111,11 +148,11 @@ class Implicit final : public Integrator {
       }
       add_diagonal(p, total_[m], rot);
     }
-    // Invert the blocks once per step.
+    // Invert the (symmetric positive definite) diagonal blocks once per step.
     inv_.resize(n);
-    for (int i = 0; i < n; ++i) inv_[i] = diag_[i].inverse();
+    for (int i = 0; i < n; ++i) inv_[i] = spd_inverse(diag_[i]);
 
-    solve(ctx, rot);
+    solve(ctx);
 
     // Advance positions: exact affine strain increment plus the non-affine motion.
     dx_.resize(n);
@@ -160,6 +197,10 @@ class Implicit final : public Integrator {
     return stress;
   }
 
+  double solver_iterations() const override {
+    return solves_ > 0 ? static_cast<double>(total_iterations_) / static_cast<double>(solves_) : 0.0;
+  }
+
   void save(Writer& w) const override {
     std::vector<double> g(guess_.data(), guess_.data() + guess_.size());
     w.pods(g);
@@ -171,6 +212,8 @@ class Implicit final : public Integrator {
   }
 
  private:
+  // Adds the pair's self blocks (its resistance acting on i's and on j's own motion) to the
+  // diagonal blocks of the preconditioner.
   void add_diagonal(const ResistancePair& p, const Resistance& res, bool rot) {
     const Mat3 nn = p.n * p.n.transpose();
     const Mat3 pt = Mat3::Identity() - nn;
@@ -178,26 +221,27 @@ class Implicit final : public Integrator {
     diag_[p.i].topLeftCorner<3, 3>() += uu;
     diag_[p.j].topLeftCorner<3, 3>() += uu;
     if (rot) {
-      const Mat3 cx = cross_matrix(p.n);
+      Mat3 cx;   // [n]x
+      cx << 0, -p.n.z(), p.n.y(), p.n.z(), 0, -p.n.x(), -p.n.y(), p.n.x(), 0;
       // F_i = ... - Y^B_ii [n]x w_i: R_{u_i w_i} = Y^B_ii [n]x; for j, R_{u_j w_j} = -Y^B_ji [n]x.
       diag_[p.i].topRightCorner<3, 3>() += res.yb_ii * cx;
-      diag_[p.i].bottomLeftCorner<3, 3>() += (res.yb_ii * cx).transpose();
+      diag_[p.i].bottomLeftCorner<3, 3>() -= res.yb_ii * cx;
       diag_[p.j].topRightCorner<3, 3>() -= res.yb_ji * cx;
-      diag_[p.j].bottomLeftCorner<3, 3>() -= (res.yb_ji * cx).transpose();
+      diag_[p.j].bottomLeftCorner<3, 3>() += res.yb_ji * cx;
       diag_[p.i].bottomRightCorner<3, 3>() += res.yc_ii * pt;
       diag_[p.j].bottomRightCorner<3, 3>() += res.yc_jj * pt;
     }
   }
 
-  // y = A x, A = M/dt + drag + R_lub (R_lub x is minus the lubrication force of velocities x).
+  // y = A x, A = M/dt + drag + R (R x is minus the lubrication and spring force of velocities x).
   void apply_operator(const StepContext& ctx, const Eigen::VectorXd& x, Eigen::VectorXd& y, bool rot) const {
     const State& s = ctx.state;
     const int n = s.size();
     y.resize(6 * n);
     for (int i = 0; i < n; ++i) {
       const double a = s.radius[i];
-      y.segment<3>(6 * i) = (mass_[i][0] + 6.0 * defaults::pi * a) * x.segment<3>(6 * i);
-      y.segment<3>(6 * i + 3) = (mass_[i][1] + (rot ? 8.0 * defaults::pi * a * a * a : 1.0)) * x.segment<3>(6 * i + 3);
+      y.segment<3>(6 * i) = (mt_[i] + 6.0 * defaults::pi * a) * x.segment<3>(6 * i);
+      y.segment<3>(6 * i + 3) = (mr_[i] + (rot ? 8.0 * defaults::pi * a * a * a : 1.0)) * x.segment<3>(6 * i + 3);
     }
     for (std::size_t m = 0; m < pairs_.size(); ++m) {
       const ResistancePair& p = pairs_[m];
@@ -220,19 +264,22 @@ class Implicit final : public Integrator {
     for (std::size_t i = 0; i < inv_.size(); ++i) z.segment<6>(6 * i) = inv_[i] * r.segment<6>(6 * i);
   }
 
-  void solve(const StepContext& ctx, bool rot) {
+  void solve(const StepContext& ctx) {
     const int n = ctx.state.size();
     if (guess_.size() != 6 * n) guess_ = Eigen::VectorXd::Zero(6 * n);
     Eigen::VectorXd& x = guess_;
-    apply_operator(ctx, x, ax_, rot);
+    apply_operator(ctx, x, ax_, ctx.forces.rotation());
     r_ = b_ - ax_;
     const double bnorm = std::max(b_.norm(), 1e-300);
     precondition(r_, z_);
     p_ = z_;
     double rz = r_.dot(z_);
-    for (iterations_ = 0; iterations_ < max_iterations_; ++iterations_) {
-      if (r_.norm() <= tolerance_ * bnorm) return;
-      apply_operator(ctx, p_, ax_, rot);
+    ++solves_;
+    // At least one iteration: the warm start alone may pass the relative test while still
+    // carrying the previous step's velocity (an exact block-diagonal system is solved by one).
+    for (iterations_ = 0; iterations_ < max_iterations_; ++iterations_, ++total_iterations_) {
+      if (iterations_ > 0 && r_.norm() <= tolerance_ * bnorm) return;
+      apply_operator(ctx, p_, ax_, ctx.forces.rotation());
       const double pap = p_.dot(ax_);
       if (!(pap > 0)) break;
       const double alpha = rz / pap;
@@ -250,14 +297,18 @@ class Implicit final : public Integrator {
   }
 
   bool inertialess_;
-  static constexpr double tolerance_ = 1e-6;
+  // Relative residual. From the study (README "Time step"): 1e-4 changes eta* by 4e-5 and Z not
+  // at all against 1e-6 over 0.4 strain from one state, at 2.5 times fewer iterations; 1e-3
+  // moves eta* by 0.3%.
+  static constexpr double tolerance_ = 1e-4;
   static constexpr int max_iterations_ = 500;
   int iterations_ = 0;
+  long long solves_ = 0, total_iterations_ = 0;
   ForceResult out_;
   std::vector<ResistancePair> pairs_;
   std::vector<Resistance> total_;   // lubrication plus dt times the contact stiffness
   std::vector<Mat6, Eigen::aligned_allocator<Mat6>> diag_, inv_;
-  std::vector<std::array<double, 2>> mass_;
+  std::vector<double> mt_, mr_;   // M/dt and I/dt per particle (0 when inertialess)
   Eigen::VectorXd guess_, b_, r_, z_, p_, ax_;
   std::vector<Vec3> dx_;
   std::vector<int> kz_;

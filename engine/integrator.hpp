@@ -36,6 +36,8 @@ class Integrator {
   virtual StepStress step(StepContext& ctx) = 0;
   virtual void save(Writer& w) const = 0;
   virtual void load(Reader& r) = 0;
+  // Mean iterations of the linear solver per step since start (0 for explicit schemes).
+  virtual double solver_iterations() const { return 0.0; }
 };
 
 std::unique_ptr<Integrator> make_integrator(IntegratorKind kind);

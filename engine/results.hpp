@@ -52,6 +52,7 @@ struct RunResult {
   double strain = 0;             // measured strain
   double wall_seconds = 0;
   double dt = 0;
+  double solver_iterations = 0;  // mean linear-solver iterations per step (implicit integrators)
   std::vector<MsdPoint> msd;
 };
 

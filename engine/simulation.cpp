@@ -241,6 +241,21 @@ long long Simulation::steps() const { return impl_->steps; }
 double Simulation::wall_seconds() const { return impl_->wall(); }
 double Simulation::time_step() const { return impl_->dt; }
 
+void Simulation::halve_time_step() {
+  Impl& m = *impl_;
+  m.dt *= 0.5;
+  m.scene.dt = m.dt;
+  if (m.preshear) {
+    m.phase_steps *= 2;
+    m.phase_step *= 2;
+  } else {
+    m.steps_per_cycle *= 2;
+    m.step_in_cycle *= 2;
+  }
+  auto ctx = m.context();
+  m.integrator->start(ctx);
+}
+
 void Simulation::set_series_sink(std::vector<std::array<double, 12>>* sink, int every_steps) {
   impl_->series = sink;
   impl_->series_every = std::max(1, every_steps);
@@ -264,6 +279,7 @@ RunResult Simulation::result() const {
   r.strain = r.cycles * m.scene.strain_per_cycle();
   r.wall_seconds = m.wall();
   r.dt = m.dt;
+  r.solver_iterations = m.integrator->solver_iterations();
   if (m.cycles.empty()) return r;
   auto series = [&](auto get) {
     std::vector<double> x(m.cycles.size());

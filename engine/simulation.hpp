@@ -49,6 +49,10 @@ class Simulation {
   bool advance(double wall_budget_seconds);
   bool finished() const;
   double time_step() const;            // dt in use (the scene's, adjusted to whole steps per cycle)
+  // Continues from the current state with half the time step (every phase boundary and cycle end
+  // stays where it was: each remaining step becomes two). The scene records the new dt, so a
+  // checkpoint written afterwards resumes with it. Used to retry an unstable run.
+  void halve_time_step();
 
   const std::vector<CycleRecord>& cycles() const;
   RunResult result() const;            // averages with errors over what has been measured

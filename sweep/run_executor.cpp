@@ -76,10 +76,10 @@ class RunAttempt {
         }
         ++halvings_;
         ++attempts_;
-        env_.log.warn("run {} unstable ({}); retrying from its pre-shear state with dt = {:.4g} (halving {} of {})",
-                      run_.key, e.what(), with_halved_dt(run_.scene, halvings_).time_step(), halvings_,
-                      env_.farm.max_dt_halvings);
-        std::filesystem::remove(ckpt_);
+        const bool from_checkpoint = std::filesystem::exists(ckpt_);
+        env_.log.warn("run {} unstable ({}); retrying from its {} with dt = {:.4g} (halving {} of {})", run_.key,
+                      e.what(), from_checkpoint ? "last checkpoint" : "pre-shear state",
+                      with_halved_dt(run_.scene, halvings_).time_step(), halvings_, env_.farm.max_dt_halvings);
       }
     }
   }
@@ -91,7 +91,12 @@ class RunAttempt {
     if (r.ok()) {
       try {
         Simulation sim = Simulation::load(r.payload);
-        env_.log.info("run {} resumed from its checkpoint at cycle {}", run_.key, sim.cycles().size());
+        // After an instability the run continues from here with the halved dt it now needs
+        // (a checkpoint written after an earlier halving already carries it).
+        const double target = with_halved_dt(run_.scene, halvings_).time_step();
+        while (sim.time_step() > target * (1.0 + 1e-9)) sim.halve_time_step();
+        env_.log.info("run {} resumed from its checkpoint at cycle {} (dt = {:.4g})", run_.key, sim.cycles().size(),
+                      sim.time_step());
         return sim;
       } catch (const std::exception& e) {
         r.problem = e.what();

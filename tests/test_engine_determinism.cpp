@@ -174,6 +174,34 @@ TEST_CASE("runs are bitwise reproducible and exactly resumable (implicit integra
   check_reproducible(IntegratorKind::implicit);
 }
 
+TEST_CASE("halving the time step mid-run keeps the cycle ends and resumes exactly", "[engine][determinism][dt]") {
+  const Scene sc = small_scene(IntegratorKind::explicit_verlet);
+  Simulation x(sc);
+  x.run_preshear();
+  REQUIRE(x.advance_cycle());
+  const long long cycle1_end = x.steps();
+  x.advance(0.0);                      // into the middle of the second cycle
+  REQUIRE(x.cycles().size() == 1);
+  const double dt = x.time_step();
+  const long long before = x.steps();
+  x.halve_time_step();
+  CHECK(x.time_step() == 0.5 * dt);
+  CHECK(x.scene().dt == 0.5 * dt);
+  const std::string saved = x.save();
+  finish(x);
+  REQUIRE(x.cycles().size() == 2);
+  // Each of the remaining steps of the cycle became two: the cycle still ends at its period.
+  const long long per_cycle = static_cast<long long>(std::llround(sc.cycle_period() / dt));
+  CHECK(x.steps() - before == 2 * (per_cycle - (before - cycle1_end)));
+  CHECK(std::abs(x.state().time - 2 * sc.cycle_period()) < 1e-9 * sc.cycle_period());
+  CHECK(std::isfinite(x.result().eta_star.total.value));
+  // A checkpoint written after the halving carries the new dt and continues bit for bit.
+  Simulation b = Simulation::load(saved);
+  CHECK(b.time_step() == 0.5 * dt);
+  finish(b);
+  check_same_run(x, b);
+}
+
 namespace {
 
 // The InputError message must name the offending field.
