@@ -42,6 +42,13 @@ std::vector<StabilityCase> stability_cases(bool full) {
       v.push_back(c);
     }
   }
+  {
+    // Implicit springs: the inertialess scheme far beyond the contact relaxation time R/kt.
+    auto c = base("16 x default dt (inertialess)", IntegratorKind::inertialess);
+    c.scene.stokes = 0.0;
+    c.scene.dt = 16.0 * default_time_step(c.scene);
+    v.push_back(c);
+  }
   { auto c = base("N = 50"); c.scene.particles = 50; v.push_back(c); }
   { auto c = base(full ? "N = 4000" : "N = 1000"); c.scene.particles = full ? 4000 : 1000; v.push_back(c); }
   return v;

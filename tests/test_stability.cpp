@@ -24,6 +24,7 @@ TEST_CASE("stiff and extreme scenes complete or stop with a specific error", "[s
       CHECK(o.error.find("step") != std::string::npos);
       CHECK(o.error.find("strain") != std::string::npos);
     }
+    if (o.name == "16 x default dt (inertialess)") CHECK(o.completed);
     if (o.name == "largest default dt, explicit") {
       CHECK_FALSE(o.completed);
       CHECK(o.error.find("particles") != std::string::npos);
