@@ -37,36 +37,37 @@ Resistance operator+(const Resistance& a, const Resistance& b) {
   return {a.xa + b.xa, a.ya + b.ya, a.yb_ii + b.yb_ii, a.yb_ji + b.yb_ji, a.yc_ii + b.yc_ii, a.yc_jj + b.yc_jj, a.yc_ij + b.yc_ij};
 }
 
-// The inverse of a symmetric positive definite 6x6 block by its Cholesky factor, A = L L^T,
-// A^-1 = L^-T L^-1: fixed-size loops (Eigen's generic paths cost more than the solve here).
+// The inverse of a symmetric positive definite 6x6 block by its LDL^T factors (unit lower L):
+// A^-1 = L^-T D^-1 L^-1, six divisions and no square roots, in fixed-size loops (Eigen's generic
+// dynamic-size paths cost more than the whole solve here).
 Mat6 spd_inverse(const Mat6& a) {
-  double l[6][6] = {};
+  double l[6][6] = {}, dd[6], dinv[6];
   for (int j = 0; j < 6; ++j) {
     double d = a(j, j);
-    for (int k = 0; k < j; ++k) d -= l[j][k] * l[j][k];
+    for (int k = 0; k < j; ++k) d -= l[j][k] * l[j][k] * dd[k];
     if (!(d > 0)) throw InstabilityError("implicit solver: a diagonal block is not positive definite");
-    l[j][j] = std::sqrt(d);
-    const double inv = 1.0 / l[j][j];
+    dd[j] = d;
+    dinv[j] = 1.0 / d;
     for (int i = j + 1; i < 6; ++i) {
       double s = a(i, j);
-      for (int k = 0; k < j; ++k) s -= l[i][k] * l[j][k];
-      l[i][j] = s * inv;
+      for (int k = 0; k < j; ++k) s -= l[i][k] * l[j][k] * dd[k];
+      l[i][j] = s * dinv[j];
     }
   }
-  double m[6][6] = {};   // L^-1, lower triangular
+  double m[6][6] = {};   // L^-1, unit lower triangular
   for (int j = 0; j < 6; ++j) {
-    m[j][j] = 1.0 / l[j][j];
+    m[j][j] = 1.0;
     for (int i = j + 1; i < 6; ++i) {
       double s = 0;
       for (int k = j; k < i; ++k) s -= l[i][k] * m[k][j];
-      m[i][j] = s / l[i][i];
+      m[i][j] = s;
     }
   }
   Mat6 out;
   for (int i = 0; i < 6; ++i)
     for (int j = 0; j <= i; ++j) {
       double s = 0;
-      for (int k = i; k < 6; ++k) s += m[k][i] * m[k][j];
+      for (int k = i; k < 6; ++k) s += m[k][i] * m[k][j] * dinv[k];
       out(i, j) = s;
       out(j, i) = s;
     }
@@ -115,15 +116,14 @@ class Implicit final : public Integrator {
     // Right-hand side and the diagonal blocks.
     b_.setZero(6 * n);
     diag_.resize(n);
-    mt_.resize(n);
-    mr_.resize(n);
+    self_.resize(n);
+    couplings_.resize(pairs_.size());
     for (int i = 0; i < n; ++i) {
       const double a = s.radius[i];
       const double m = 4.0 / 3.0 * defaults::pi * a * a * a * ctx.density;
       const double inert = 0.4 * m * a * a;
       const double mt = inertialess_ ? 0.0 : m / dt, mr = inertialess_ ? 0.0 : inert / dt;
-      mt_[i] = mt;
-      mr_[i] = mr;
+      self_[i] = {mt + 6.0 * defaults::pi * a, mr + (rot ? 8.0 * defaults::pi * a * a * a : 1.0)};
       Mat6& d = diag_[i];
       d.setZero();
       d.topLeftCorner<3, 3>().diagonal().setConstant(mt + 6.0 * defaults::pi * a);
@@ -147,6 +147,7 @@ class Implicit final : public Integrator {
         b_.segment<3>(6 * p.j + 3) += Tj;
       }
       add_diagonal(p, total_[m], rot);
+      couplings_[m] = {p.i, p.j, {p.n.x(), p.n.y(), p.n.z()}, total_[m]};
     }
     // Invert the (symmetric positive definite) diagonal blocks once per step.
     inv_.resize(n);
@@ -215,48 +216,92 @@ class Implicit final : public Integrator {
   // Adds the pair's self blocks (its resistance acting on i's and on j's own motion) to the
   // diagonal blocks of the preconditioner.
   void add_diagonal(const ResistancePair& p, const Resistance& res, bool rot) {
-    const Mat3 nn = p.n * p.n.transpose();
-    const Mat3 pt = Mat3::Identity() - nn;
-    const Mat3 uu = res.xa * nn + res.ya * pt;
-    diag_[p.i].topLeftCorner<3, 3>() += uu;
-    diag_[p.j].topLeftCorner<3, 3>() += uu;
-    if (rot) {
-      Mat3 cx;   // [n]x
-      cx << 0, -p.n.z(), p.n.y(), p.n.z(), 0, -p.n.x(), -p.n.y(), p.n.x(), 0;
-      // F_i = ... - Y^B_ii [n]x w_i: R_{u_i w_i} = Y^B_ii [n]x; for j, R_{u_j w_j} = -Y^B_ji [n]x.
-      diag_[p.i].topRightCorner<3, 3>() += res.yb_ii * cx;
-      diag_[p.i].bottomLeftCorner<3, 3>() -= res.yb_ii * cx;
-      diag_[p.j].topRightCorner<3, 3>() -= res.yb_ji * cx;
-      diag_[p.j].bottomLeftCorner<3, 3>() += res.yb_ji * cx;
-      diag_[p.i].bottomRightCorner<3, 3>() += res.yc_ii * pt;
-      diag_[p.j].bottomRightCorner<3, 3>() += res.yc_jj * pt;
-    }
+    const double n[3] = {p.n.x(), p.n.y(), p.n.z()};
+    Mat6& di = diag_[p.i];
+    Mat6& dj = diag_[p.j];
+    // u-u: X^A n n + Y^A (I - n n), the same for i and j.
+    const double dxy = res.xa - res.ya;
+    for (int a = 0; a < 3; ++a)
+      for (int b = 0; b < 3; ++b) {
+        const double v = dxy * n[a] * n[b] + (a == b ? res.ya : 0.0);
+        di(a, b) += v;
+        dj(a, b) += v;
+      }
+    if (!rot) return;
+    // u-w: F_i = ... - Y^B_ii [n]x w_i, so R_{u_i w_i} = Y^B_ii [n]x; for j, R_{u_j w_j} = -Y^B_ji [n]x;
+    // w-u is the transpose. w-w: Y^C_ii (I - n n), Y^C_jj (I - n n).
+    const double cx[3][3] = {{0, -n[2], n[1]}, {n[2], 0, -n[0]}, {-n[1], n[0], 0}};
+    for (int a = 0; a < 3; ++a)
+      for (int b = 0; b < 3; ++b) {
+        const double bi = res.yb_ii * cx[a][b], bj = -res.yb_ji * cx[a][b];
+        di(a, 3 + b) += bi;
+        di(3 + b, a) += bi;
+        dj(a, 3 + b) += bj;
+        dj(3 + b, a) += bj;
+        const double pt = (a == b ? 1.0 : 0.0) - n[a] * n[b];
+        di(3 + a, 3 + b) += res.yc_ii * pt;
+        dj(3 + a, 3 + b) += res.yc_jj * pt;
+      }
   }
 
-  // y = A x, A = M/dt + drag + R (R x is minus the lubrication and spring force of velocities x).
-  void apply_operator(const StepContext& ctx, const Eigen::VectorXd& x, Eigen::VectorXd& y, bool rot) const {
-    const State& s = ctx.state;
-    const int n = s.size();
-    y.resize(6 * n);
-    for (int i = 0; i < n; ++i) {
-      const double a = s.radius[i];
-      y.segment<3>(6 * i) = (mt_[i] + 6.0 * defaults::pi * a) * x.segment<3>(6 * i);
-      y.segment<3>(6 * i + 3) = (mr_[i] + (rot ? 8.0 * defaults::pi * a * a * a : 1.0)) * x.segment<3>(6 * i + 3);
+  // y = A x, A = M/dt + drag + R (R x is minus the lubrication and spring force of velocities x):
+  // the same map as Lubrication::apply, written on raw arrays over a compact per-pair record.
+  template <bool Rotation>
+  void apply_operator(const Eigen::VectorXd& x, Eigen::VectorXd& y) const {
+    const std::size_t n = self_.size();
+    y.resize(x.size());
+    const double* xp = x.data();
+    double* yp = y.data();
+    for (std::size_t i = 0; i < n; ++i) {
+      const double t = self_[i][0], r = self_[i][1];
+      for (int k = 0; k < 3; ++k) yp[6 * i + k] = t * xp[6 * i + k];
+      for (int k = 3; k < 6; ++k) yp[6 * i + k] = r * xp[6 * i + k];
     }
-    for (std::size_t m = 0; m < pairs_.size(); ++m) {
-      const ResistancePair& p = pairs_[m];
-      const Vec3 v = Vec3(x.segment<3>(6 * p.i)) - Vec3(x.segment<3>(6 * p.j));
-      Vec3 Fi, Ti, Tj;
-      if (rot) {
-        Lubrication::apply<true>(total_[m], p.n, v, Vec3(x.segment<3>(6 * p.i + 3)), Vec3(x.segment<3>(6 * p.j + 3)), Fi, Ti, Tj);
-        y.segment<3>(6 * p.i + 3) -= Ti;
-        y.segment<3>(6 * p.j + 3) -= Tj;
-      } else {
-        Lubrication::apply<false>(total_[m], p.n, v, Vec3::Zero(), Vec3::Zero(), Fi, Ti, Tj);
+    for (const Coupling& c : couplings_) {
+      const double* xi = xp + 6 * c.i;
+      const double* xj = xp + 6 * c.j;
+      double* yi = yp + 6 * c.i;
+      double* yj = yp + 6 * c.j;
+      const double n0 = c.n[0], n1 = c.n[1], n2 = c.n[2];
+      const double v0 = xi[0] - xj[0], v1 = xi[1] - xj[1], v2 = xi[2] - xj[2];
+      const double vn = n0 * v0 + n1 * v1 + n2 * v2;
+      // F_i = -xa vn n - ya (v - vn n)
+      const double a = (c.r.xa - c.r.ya) * vn;
+      double f0 = -c.r.ya * v0 - a * n0, f1 = -c.r.ya * v1 - a * n1, f2 = -c.r.ya * v2 - a * n2;
+      if constexpr (Rotation) {
+        const double* wi = xi + 3;
+        const double* wj = xj + 3;
+        // + Y^B_ii w_i x n + Y^B_ji w_j x n
+        const double s0 = c.r.yb_ii * wi[0] + c.r.yb_ji * wj[0];
+        const double s1 = c.r.yb_ii * wi[1] + c.r.yb_ji * wj[1];
+        const double s2 = c.r.yb_ii * wi[2] + c.r.yb_ji * wj[2];
+        f0 += s1 * n2 - s2 * n1;
+        f1 += s2 * n0 - s0 * n2;
+        f2 += s0 * n1 - s1 * n0;
+        // T_i = Y^B_ii n x v - Y^C_ii w_i,t - Y^C_ij w_j,t; T_j = Y^B_ji n x v - Y^C_ij w_i,t - Y^C_jj w_j,t
+        const double c0 = n1 * v2 - n2 * v1, c1 = n2 * v0 - n0 * v2, c2 = n0 * v1 - n1 * v0;
+        const double win = n0 * wi[0] + n1 * wi[1] + n2 * wi[2];
+        const double wjn = n0 * wj[0] + n1 * wj[1] + n2 * wj[2];
+        const double it0 = wi[0] - win * n0, it1 = wi[1] - win * n1, it2 = wi[2] - win * n2;
+        const double jt0 = wj[0] - wjn * n0, jt1 = wj[1] - wjn * n1, jt2 = wj[2] - wjn * n2;
+        yi[3] -= c.r.yb_ii * c0 - c.r.yc_ii * it0 - c.r.yc_ij * jt0;
+        yi[4] -= c.r.yb_ii * c1 - c.r.yc_ii * it1 - c.r.yc_ij * jt1;
+        yi[5] -= c.r.yb_ii * c2 - c.r.yc_ii * it2 - c.r.yc_ij * jt2;
+        yj[3] -= c.r.yb_ji * c0 - c.r.yc_ij * it0 - c.r.yc_jj * jt0;
+        yj[4] -= c.r.yb_ji * c1 - c.r.yc_ij * it1 - c.r.yc_jj * jt1;
+        yj[5] -= c.r.yb_ji * c2 - c.r.yc_ij * it2 - c.r.yc_jj * jt2;
       }
-      y.segment<3>(6 * p.i) -= Fi;
-      y.segment<3>(6 * p.j) += Fi;
+      yi[0] -= f0;
+      yi[1] -= f1;
+      yi[2] -= f2;
+      yj[0] += f0;
+      yj[1] += f1;
+      yj[2] += f2;
     }
+  }
+  void apply_operator(bool rot, const Eigen::VectorXd& x, Eigen::VectorXd& y) const {
+    if (rot) apply_operator<true>(x, y);
+    else apply_operator<false>(x, y);
   }
 
   void precondition(const Eigen::VectorXd& r, Eigen::VectorXd& z) const {
@@ -268,7 +313,7 @@ class Implicit final : public Integrator {
     const int n = ctx.state.size();
     if (guess_.size() != 6 * n) guess_ = Eigen::VectorXd::Zero(6 * n);
     Eigen::VectorXd& x = guess_;
-    apply_operator(ctx, x, ax_, ctx.forces.rotation());
+    apply_operator(ctx.forces.rotation(), x, ax_);
     r_ = b_ - ax_;
     const double bnorm = std::max(b_.norm(), 1e-300);
     precondition(r_, z_);
@@ -279,7 +324,7 @@ class Implicit final : public Integrator {
     // carrying the previous step's velocity (an exact block-diagonal system is solved by one).
     for (iterations_ = 0; iterations_ < max_iterations_; ++iterations_, ++total_iterations_) {
       if (iterations_ > 0 && r_.norm() <= tolerance_ * bnorm) return;
-      apply_operator(ctx, p_, ax_, ctx.forces.rotation());
+      apply_operator(ctx.forces.rotation(), p_, ax_);
       const double pap = p_.dot(ax_);
       if (!(pap > 0)) break;
       const double alpha = rz / pap;
@@ -308,7 +353,15 @@ class Implicit final : public Integrator {
   std::vector<ResistancePair> pairs_;
   std::vector<Resistance> total_;   // lubrication plus dt times the contact stiffness
   std::vector<Mat6, Eigen::aligned_allocator<Mat6>> diag_, inv_;
-  std::vector<double> mt_, mr_;   // M/dt and I/dt per particle (0 when inertialess)
+  // The operator's data, laid out for its loop: per particle the translational and rotational
+  // diagonal (mass/dt plus drag), per pair its indices, normal and resistances.
+  struct Coupling {
+    int i, j;
+    double n[3];
+    Resistance r;
+  };
+  std::vector<std::array<double, 2>> self_;
+  std::vector<Coupling> couplings_;
   Eigen::VectorXd guess_, b_, r_, z_, p_, ax_;
   std::vector<Vec3> dx_;
   std::vector<int> kz_;
