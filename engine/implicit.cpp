@@ -112,6 +112,13 @@ class Implicit final : public Integrator {
                        &pairs_, ctx.step);
     total_.resize(pairs_.size());
     for (std::size_t m = 0; m < pairs_.size(); ++m) total_[m] = pairs_[m].res + pairs_[m].spring;
+    // The resistance acts along the normal of the pair's mid-step (affine) separation: the solve
+    // cancels the imposed approach along that normal, so that a pair rotating in the shear keeps
+    // its gap to second order. With the normal at x^n every step moves rotating near-contact pairs
+    // apart by O(dgamma^2) and Z comes out low (5% at phi = 0.40 at this dt; 0.8% with the mid-step
+    // normal, README "Time step").
+    const double gx = sh1.strain[0] - sh0.strain[0], gy = sh1.strain[1] - sh0.strain[1];
+    for (ResistancePair& p : pairs_) p.n = (p.r + 0.5 * Vec3(gx * p.r.z(), gy * p.r.z(), 0.0)).normalized();
 
     // Right-hand side and the diagonal blocks.
     b_.setZero(6 * n);
@@ -157,10 +164,9 @@ class Implicit final : public Integrator {
 
     // Advance positions: exact affine strain increment plus the non-affine motion.
     dx_.resize(n);
-    const double dgx = sh1.strain[0] - sh0.strain[0], dgy = sh1.strain[1] - sh0.strain[1];
     for (int i = 0; i < n; ++i) {
       const double zc = s.pos[i].z() - 0.5 * L;
-      dx_[i] = dt * Vec3(guess_.segment<3>(6 * i)) + Vec3(dgx * zc, dgy * zc, 0.0);
+      dx_[i] = dt * Vec3(guess_.segment<3>(6 * i)) + Vec3(gx * zc, gy * zc, 0.0);
     }
     // Lubrication stress of the new velocities on the configuration they were solved on; the
     // contact stress gains the springs' implicit increment, and the tangential springs advance

@@ -67,10 +67,12 @@ double default_time_step(const Scene& s) {
   //   ~1.8 t_lub the lubrication overshoots, contacts vanish and eta* comes out 30% low; at
   //   0.9 t_lub Z is 2% low; at 0.45 t_lub (the default, 2e-4 = 2e-6 strain, the paper's step)
   //   results equal those at dt/2.
-  // - implicit/inertialess: the contact spring against the lubrication floor relaxes over
-  //   X^A(h_in)/kn (0.47); dt = 0.02 X^A(h_in)/kn (0.0094 = 9.4e-5 strain) keeps eta* within
-  //   0.2% of the explicit reference, but Z converges slowly (O(dt^0.5)): 1% low at phi = 0.5,
-  //   2% at 0.55, 7% at 0.40. See `shearfarm converge` and README "Time step".
+  // - implicit: in units of X^A(h_in)/kn (0.47, the relaxation time of a contact spring against
+  //   the lubrication floor), dt = 0.04 X^A(h_in)/kn (0.0189 = 1.9e-4 strain, 94 explicit steps)
+  //   keeps eta* within 0.13% and Z within 2% of the explicit reference over phi 0.40-0.55,
+  //   mu 0-0.5, and every quantity within its standard error at the default study scenes; at
+  //   twice that the explicit tangential springs of dense frictional scenes overshoot (eta* -3%).
+  // - inertialess: 0.02 X^A(h_in)/kn (0.0094). See `shearfarm converge` and README "Time step".
   const double rho = s.density();
   const double m_small = 4.0 / 3.0 * defaults::pi * rho;
   const double xa_max = 6.0 * defaults::pi * 0.25 / s.h_in;   // equal unit spheres, 1/xi term
@@ -81,6 +83,7 @@ double default_time_step(const Scene& s) {
       return std::min(0.45 * t_lub, 0.05 * t_contact);
     }
     case IntegratorKind::implicit:
+      return 0.04 * xa_max / s.kn;
     case IntegratorKind::inertialess:
       return 0.02 * xa_max / s.kn;
   }

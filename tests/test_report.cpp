@@ -421,6 +421,7 @@ TEST_CASE("a failed run and a protocol not swept leave stated gaps, not a crash"
     for (const char* t : {"results", "cycles", "msd", "gofr"})
       db.exec(std::string("DELETE FROM ") + t + " WHERE " + gone);
     db.exec("DELETE FROM runs WHERE protocol = 'rrs'");   // reversible rotary shear not swept
+    db.exec("DELETE FROM convergence");                   // no integrator study of its own
     db.exec("UPDATE runs SET status = 'failed', attempts = 3, error = 'engine: particle overlap "
             "exceeded 10% of a1 | dt halved 4 times' WHERE run_key = '" + failed + "'");
     db.exec("UPDATE runs SET status = 'pending', steps = NULL, strain = NULL, wall_seconds = NULL "
@@ -439,8 +440,12 @@ TEST_CASE("a failed run and a protocol not swept leave stated gaps, not a crash"
   CHECK(read_text(out / "tables" / "eta_star_os.md").find("| failed |") != std::string::npos);
   CHECK(read_text(out / "tables" / "eta_star_rs.md").find("| pending |") != std::string::npos);
   CHECK_FALSE(fs::exists(out / "tables" / "eta_star_rrs.csv"));
+  // Without a study of its own the report shows the bundled one of the default scenes.
+  CHECK(index.find("holds no integrator study: shown is the one bundled") != std::string::npos);
+  const auto study = read_csv(out / "tables" / "work_precision.csv");
+  CHECK(study.size() > 1 + 4);
   for (const char* f : {"viscosity", "viscosity_budget", "normal_stresses", "msd", "diffusivity",
-                        "coordination", "error_vs_walltime"})
+                        "coordination", "error_vs_walltime", "work_precision"})
     check_png(out / "figures" / (std::string(f) + ".png"));
   check_markdown_tables(out / "index.md");
   // The failed run is no number in the table.

@@ -1,6 +1,7 @@
 """Builds the whole report of one database: tables, figures and the index that lists them."""
 import datetime
 import pathlib
+import sqlite3
 import sys
 import traceback
 
@@ -21,18 +22,38 @@ SECTIONS = (  # (heading, quantities tabled in it)
 )
 
 
+# The integrator study at the default scenes (`shearfarm converge`, see the README "Time step"),
+# as measured for this version: shown when the database holds no study of its own.
+BUNDLED_STUDY = pathlib.Path(__file__).resolve().parent.parent / "data" / "work_precision.sql"
+
+
+def bundled_study_rows():
+    con = sqlite3.connect(":memory:")
+    con.row_factory = sqlite3.Row
+    try:
+        con.executescript(BUNDLED_STUDY.read_text())
+        return run_query(con, "work_precision")
+    finally:
+        con.close()
+
+
 class Report:
     def __init__(self, con, db_path, out):
         self.con, self.db_path, self.out = con, pathlib.Path(db_path), pathlib.Path(out)
         self.tables_dir, self.figures_dir = self.out / "tables", self.out / "figures"
         self._rows = {}
+        self.bundled_study = False   # the work-precision rows come from BUNDLED_STUDY
         self.blocks = []
         self.gaps = []          # one line per gap, for the index's "Gaps" section
         self.figures_made, self.figures_skipped = [], []
 
     def rows(self, query):
         if query not in self._rows:
-            self._rows[query] = run_query(self.con, query)
+            rows = run_query(self.con, query)
+            if not rows and query == "work_precision" and BUNDLED_STUDY.exists():
+                rows = bundled_study_rows()
+                self.bundled_study = bool(rows)
+            self._rows[query] = rows
         return self._rows[query]
 
     def table_block(self, table):
@@ -106,8 +127,13 @@ class Report:
                   self.table_block(cost.cost_table(self.rows("run_cost")))]
         study = self.rows("work_precision")
         if study:
-            blocks += [Heading("Work-precision (integrator study)", 3),
-                       self.table_block(convergence.table(study))]
+            blocks += [Heading("Work-precision (integrator study)", 3)]
+            if self.bundled_study:
+                blocks.append(Paragraph(
+                    "This database holds no integrator study: shown is the one bundled with this "
+                    f"version (`reports/{BUNDLED_STUDY.parent.name}/{BUNDLED_STUDY.name}`, the default scenes). "
+                    "`shearfarm converge --db` on this database replaces it with your own."))
+            blocks.append(self.table_block(convergence.table(study)))
         return blocks
 
     def figure_section(self):
