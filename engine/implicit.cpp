@@ -91,6 +91,7 @@ class Implicit final : public Integrator {
       guess_.segment<3>(6 * i) = s.vel[i] - ForceModel::flow_velocity(sh, s.pos[i].z(), s.box.L);
       if (ctx.forces.rotation()) guess_.segment<3>(6 * i + 3) = s.spin[i] - w_inf;
     }
+    previous_ = guess_;
   }
 
   StepStress step(StepContext& ctx) override {
@@ -210,12 +211,16 @@ class Implicit final : public Integrator {
 
   void save(Writer& w) const override {
     std::vector<double> g(guess_.data(), guess_.data() + guess_.size());
+    std::vector<double> p(previous_.data(), previous_.data() + previous_.size());
     w.pods(g);
+    w.pods(p);
   }
   void load(Reader& r) override {
     std::vector<double> g;
     r.pods(g);
     guess_ = Eigen::Map<Eigen::VectorXd>(g.data(), static_cast<Eigen::Index>(g.size()));
+    r.pods(g);
+    previous_ = Eigen::Map<Eigen::VectorXd>(g.data(), static_cast<Eigen::Index>(g.size()));
   }
 
  private:
@@ -318,6 +323,13 @@ class Implicit final : public Integrator {
   void solve(const StepContext& ctx) {
     const int n = ctx.state.size();
     if (guess_.size() != 6 * n) guess_ = Eigen::VectorXd::Zero(6 * n);
+    if (previous_.size() != guess_.size()) previous_ = guess_;
+    // Warm start from the linear extrapolation of the last two solutions (the non-affine
+    // velocities change smoothly): at 1e-4 it needs half the iterations of the last solution
+    // alone, at 1e-5 about as many as that needed for 1e-4, and it does not lag.
+    extrapolated_ = 2.0 * guess_ - previous_;
+    previous_ = guess_;
+    guess_.swap(extrapolated_);
     Eigen::VectorXd& x = guess_;
     apply_operator(ctx.forces.rotation(), x, ax_);
     r_ = b_ - ax_;
@@ -348,10 +360,9 @@ class Implicit final : public Integrator {
   }
 
   bool inertialess_;
-  // Relative residual. From the study (README "Time step"): 1e-4 changes eta* by 4e-5 and Z not
-  // at all against 1e-6 over 0.4 strain from one state, at 2.5 times fewer iterations; 1e-3
-  // moves eta* by 0.3%.
-  static constexpr double tolerance_ = 1e-4;
+  // Relative residual. With the extrapolated warm start this equals a 1e-9 solve to 1e-4 in
+  // eta* and Z (README "Time step"); a 1e-4 solve from the last solution alone was not converged.
+  static constexpr double tolerance_ = 1e-5;
   static constexpr int max_iterations_ = 500;
   int iterations_ = 0;
   long long solves_ = 0, total_iterations_ = 0;
@@ -368,7 +379,7 @@ class Implicit final : public Integrator {
   };
   std::vector<std::array<double, 2>> self_;
   std::vector<Coupling> couplings_;
-  Eigen::VectorXd guess_, b_, r_, z_, p_, ax_;
+  Eigen::VectorXd guess_, previous_, extrapolated_, b_, r_, z_, p_, ax_;
   std::vector<Vec3> dx_;
   std::vector<int> kz_;
 };
