@@ -38,8 +38,11 @@ def draw(rows):
                             fontsize=6)
         ref = next((r for r in rows if r["study"] == study and r["is_reference"]), None)
         if ref and ref["eta_star"] and ref["eta_star_err"]:
-            ax.axhline(ref["eta_star_err"] / abs(ref["eta_star"]), color="0.4", linestyle=":",
-                       label="reference rel. error")
+            floor = ref["eta_star_err"] / abs(ref["eta_star"])
+            ax.axhline(floor, color="0.4", linestyle=":", label="reference rel. error")
+            if ref["wall_seconds"] and ref["wall_seconds"] > 0:   # what the reference cost
+                ax.plot([ref["wall_seconds"]], [floor], marker="*", markersize=10, color="k",
+                        linestyle="none", label=f"{ref['integrator']} reference (dt {ref['dt']:g})")
         if zero:
             notes.append(f"{study}: {zero} run(s) equal to the reference (zero deviation) "
                          "not drawn on the log axis.")
