@@ -105,8 +105,11 @@ void converge(const ConvergeOptions& o) {
       s.validate();
       const std::string study = fmt::format("{} phi={} mu={} gamma0={} N={} strain={}", proto, o.phi, o.mu, g0, o.particles, o.strain);
       std::cout << "== " << study << "\n";
-      // Shared pre-shear with the default integrator.
-      Simulation pre(s);
+      // Shared pre-shear with the reference (explicit) integrator, whatever the default is, so
+      // that a study's starting state does not change with the default.
+      Scene pre_scene = s;
+      pre_scene.integrator = IntegratorKind::explicit_verlet;
+      Simulation pre(pre_scene);
       pre.run_preshear();
       const State start = pre.state();
 
