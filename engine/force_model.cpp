@@ -30,6 +30,33 @@ ForceModel::ForceModel(const Scene& scene, const State& state)
     for (int q = 0; q < nspecies_; ++q) table_[p * nspecies_ + q] = PairCoefficients::make(radii[p], radii[q]);
 }
 
+namespace {
+
+// Distance, unit normal, gap, xi and -ln(xi) of n pairs from their separations (as
+// Lubrication::resistance does for one pair), in two loops so that the first vectorises.
+void pair_geometry(std::size_t n, const double* __restrict rx, const double* __restrict ry, const double* __restrict rz,
+                   const double* __restrict d2, const double* __restrict sum, const double* __restrict two_over_sum,
+                   double h_in, double* __restrict nx, double* __restrict ny, double* __restrict nz,
+                   double* __restrict h, double* __restrict xi, double* __restrict lg) {
+  for (std::size_t k = 0; k < n; ++k) {
+    const double d = std::sqrt(d2[k]);
+    nx[k] = rx[k] / d;
+    ny[k] = ry[k] / d;
+    nz[k] = rz[k] / d;
+    h[k] = d - sum[k];
+    xi[k] = two_over_sum[k] * std::max(h[k], h_in);
+  }
+  for (std::size_t k = 0; k < n; ++k) lg[k] = -std::log(xi[k]);
+}
+
+}  // namespace
+
+void ForceModel::InRange::resize(std::size_t n) {
+  if (m.size() >= n) return;   // grow only
+  for (auto* a : {&m, &kz, &coef}) a->resize(n);
+  for (auto* a : {&rx, &ry, &rz, &d2, &sum, &two_over_sum, &nx, &ny, &nz, &h, &xi, &lg}) a->resize(n);
+}
+
 void ForceModel::compute(const State& s, const std::vector<Vec3>& u, const std::vector<Vec3>& w,
                          const ShearState& shear, NeighbourList& nl, double spring_dt, ForceMode mode,
                          ForceResult& out, std::vector<ResistancePair>* resistance, long long step) const {
@@ -73,36 +100,88 @@ void ForceModel::compute_impl(const State& s, const std::vector<Vec3>& u, const 
     }
   }
 
-  // Image velocity of the upper Lees-Edwards image: u_j - k_z (g L).
-  const Vec3 image_velocity(shear.rate[0] * L, shear.rate[1] * L, 0.0);
+  // The pair loop runs in three passes over the listed pairs, each a tight loop: (1) minimum
+  // images, keeping the pairs within range; (2) distances, normals, gaps and the logarithms of
+  // the lubrication resistances, free of branches so that the square roots, divisions and log
+  // calls of successive pairs overlap; (3) the forces, accumulated in list order. Every pair
+  // takes the operations of the single-loop formulation in the same order, so the sums are
+  // the same to the bit.
+  const Vec3 image_velocity(shear.rate[0] * L, shear.rate[1] * L, 0.0);  // of the upper image: u_j - k_z (g L)
   const auto& pairs = nl.pairs();
   auto& springs = nl.springs();
-  double worst_overlap = 0;
-  int worst_pair = -1;
-  Mat3 sl = Mat3::Zero(), sc = Mat3::Zero();
+  const Box box = s.box;   // local copies: the force stores below cannot alias them
+  const Lubrication lub = lub_;
+  const Contact contact = contact_;
+  const PairCoefficients* table = table_.data();
+  const int* species = species_.data();
+  const int ns = nspecies_;
+
+  // (1) Minimum images; pairs beyond range are dropped (and a friction spring forgets them).
+  InRange& q = near_;
+  q.resize(pairs.size());
+  std::size_t nq = 0;
   for (std::size_t m = 0; m < pairs.size(); ++m) {
     const int i = pairs[m].i, j = pairs[m].j;
     int kz;
-    const Vec3 r = s.box.min_image(s.pos[i], s.pos[j], kz);
-    const PairCoefficients& c = coefficients(i, j);
-    const double reach = c.sum + lub_.h_out;
+    const Vec3 r = box.min_image(s.pos[i], s.pos[j], kz);
+    const int ci = species[i] * ns + species[j];
+    const PairCoefficients& c = table[ci];
+    const double reach = c.sum + lub.h_out;
     const double d2 = r.squaredNorm();
     if (d2 >= reach * reach) {
       if constexpr (Friction) springs[m].setZero();
       continue;
     }
-    const double d = std::sqrt(d2);
-    const Vec3 nrm = r / d;
-    const double h = d - c.sum;
+    q.m[nq] = static_cast<int>(m);
+    q.kz[nq] = kz;
+    q.coef[nq] = ci;
+    q.rx[nq] = r.x();
+    q.ry[nq] = r.y();
+    q.rz[nq] = r.z();
+    q.d2[nq] = d2;
+    q.sum[nq] = c.sum;
+    q.two_over_sum[nq] = c.two_over_sum;
+    ++nq;
+  }
+
+  // (2) Geometry and logarithms of the pairs in range.
+  pair_geometry(nq, q.rx.data(), q.ry.data(), q.rz.data(), q.d2.data(), q.sum.data(), q.two_over_sum.data(), lub.h_in,
+                q.nx.data(), q.ny.data(), q.nz.data(), q.h.data(), q.xi.data(), q.lg.data());
+
+  // (3) Forces. The running force and torque of the current first particle i stay in registers:
+  // the list is sorted by (i, j), so that while i repeats no other pair touches them and the
+  // sums are those of accumulating in memory (for any list order they remain correct).
+  double worst_overlap = 0;
+  int worst_pair = -1;
+  Mat3 sl = Mat3::Zero(), sc = Mat3::Zero();
+  int cur = -1;
+  Vec3 f_cur = Vec3::Zero(), t_cur = Vec3::Zero();
+  for (std::size_t k = 0; k < nq; ++k) {
+    const int m = q.m[k];
+    const int i = pairs[m].i, j = pairs[m].j;
+    if (i != cur) {
+      if (cur >= 0) {
+        out.force[cur] = f_cur;
+        out.torque[cur] = t_cur;
+      }
+      cur = i;
+      f_cur = out.force[i];
+      t_cur = out.torque[i];
+    }
+    const int kz = q.kz[k];
+    const PairCoefficients& c = table[q.coef[k]];
+    const Vec3 r(q.rx[k], q.ry[k], q.rz[k]);
+    const Vec3 nrm(q.nx[k], q.ny[k], q.nz[k]);
+    const double h = q.h[k];
     const Vec3 v = u[i] - u[j] + static_cast<double>(kz) * image_velocity;
-    const Resistance res = lub_.resistance(c, h);
+    const Resistance res = Lubrication::resistance_at(c, q.xi[k], q.lg[k]);
     if (apply_lub) {
       Vec3 Fi, Ti, Tj;
       Lubrication::apply<Rotation>(res, nrm, v, Rotation ? w[i] : Vec3::Zero().eval(), Rotation ? w[j] : Vec3::Zero().eval(), Fi, Ti, Tj);
-      out.force[i] += Fi;
+      f_cur += Fi;
       out.force[j] -= Fi;
       if constexpr (Rotation) {
-        out.torque[i] += Ti;
+        t_cur += Ti;
         out.torque[j] += Tj;
       }
       sl.noalias() += Fi * r.transpose();
@@ -113,42 +192,46 @@ void ForceModel::compute_impl(const State& s, const std::vector<Vec3>& u, const 
       const double frac = -h / std::min(c.a_i, c.a_j);
       if (frac > worst_overlap) {
         worst_overlap = frac;
-        worst_pair = static_cast<int>(m);
+        worst_pair = m;
       }
-      Vec3 Fc = contact_.normal_force(nrm, h);
+      Vec3 Fc = contact.normal_force(nrm, h);
       if (resistance) {
         ResistancePair& rec = resistance->back();
-        rec.contact = static_cast<int>(m);
-        rec.spring.xa = implicit_dt * contact_.kn;
+        rec.contact = m;
+        rec.spring.xa = implicit_dt * contact.kn;
       }
       if constexpr (Friction) {
         Vec3 slip = v;
         if constexpr (Rotation) slip += (c.a_i * w[i] + c.a_j * w[j]).cross(nrm);
-        const Vec3 Ft = contact_.tangential_force(nrm, h, slip, advance_dt, springs[m]);
-        if (resistance && !contact_.sliding(h, springs[m])) {
+        const Vec3 Ft = contact.tangential_force(nrm, h, slip, advance_dt, springs[m]);
+        if (resistance && !contact.sliding(h, springs[m])) {
           // A sticking spring: F_t = -kt xi(n+1), xi(n+1) = xi(n) + dt slip(u), slip = v_t + (a_i w_i + a_j w_j) x n.
-          Resistance& k = resistance->back().spring;
-          const double kt = implicit_dt * contact_.kt;
-          k.ya = kt;
-          k.yb_ii = -kt * c.a_i;
-          k.yb_ji = -kt * c.a_j;
-          k.yc_ii = kt * c.a_i * c.a_i;
-          k.yc_jj = kt * c.a_j * c.a_j;
-          k.yc_ij = kt * c.a_i * c.a_j;
+          Resistance& kr = resistance->back().spring;
+          const double kt = implicit_dt * contact.kt;
+          kr.ya = kt;
+          kr.yb_ii = -kt * c.a_i;
+          kr.yb_ji = -kt * c.a_j;
+          kr.yc_ii = kt * c.a_i * c.a_i;
+          kr.yc_jj = kt * c.a_j * c.a_j;
+          kr.yc_ij = kt * c.a_i * c.a_j;
         }
         Fc += Ft;
         if constexpr (Rotation) {
           const Vec3 nxF = nrm.cross(Ft);
-          out.torque[i] += c.a_i * nxF;
+          t_cur += c.a_i * nxF;
           out.torque[j] += c.a_j * nxF;
         }
       }
-      out.force[i] += Fc;
+      f_cur += Fc;
       out.force[j] -= Fc;
       sc.noalias() += Fc * r.transpose();
     } else if constexpr (Friction) {
       springs[m].setZero();   // a contact that separates forgets its history
     }
+  }
+  if (cur >= 0) {
+    out.force[cur] = f_cur;
+    out.torque[cur] = t_cur;
   }
   const double inv_v = 1.0 / s.box.volume();
   out.stress_lubrication = sl * inv_v;

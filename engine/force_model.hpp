@@ -71,8 +71,20 @@ class ForceModel {
                     const ShearState& shear, NeighbourList& nl, double spring_dt, ForceMode mode,
                     ForceResult& out, std::vector<ResistancePair>* resistance, long long step) const;
 
+  // The pairs of the neighbour list within interaction range at the current positions, in list
+  // order, laid out one array per quantity for the pair loop's passes (reused across calls, so
+  // that a step allocates nothing once the arrays have grown; compute() is not reentrant).
+  struct InRange {
+    std::vector<int> m, kz, coef;                 // list index, image count, coefficient index
+    std::vector<double> rx, ry, rz, d2;           // separation r_j - r_i and its squared norm
+    std::vector<double> sum, two_over_sum;        // a_i + a_j and 2 / (a_i + a_j)
+    std::vector<double> nx, ny, nz, h, xi, lg;    // unit normal, gap, xi and -ln(xi)
+    void resize(std::size_t n);
+  };
+
   Lubrication lub_;
   Contact contact_;
+  mutable InRange near_;
   bool friction_, rotation_;
   double max_overlap_fraction_;
   std::vector<int> species_;

@@ -54,8 +54,14 @@ struct Lubrication {
   double h_in, h_out;
 
   Resistance resistance(const PairCoefficients& c, double h) const {
-    const double xi = c.two_over_sum * std::max(h, h_in);
-    const double lg = -std::log(xi);
+    const double x = xi(c, h);
+    return resistance_at(c, x, -std::log(x));
+  }
+
+  // The two halves of resistance(), for a pair loop that takes the logarithms of many pairs in
+  // one pass: the argument xi at gap h, and the resistances given xi and lg = -ln(xi).
+  double xi(const PairCoefficients& c, double h) const { return c.two_over_sum * std::max(h, h_in); }
+  static Resistance resistance_at(const PairCoefficients& c, double xi, double lg) {
     return {c.xa_inv / xi + c.xa_log * lg, c.ya_log * lg, c.yb_ii * lg, c.yb_ji * lg,
             c.yc_ii * lg, c.yc_jj * lg, c.yc_ij * lg};
   }
