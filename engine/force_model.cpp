@@ -32,13 +32,27 @@ ForceModel::ForceModel(const Scene& scene, const State& state)
 
 namespace {
 
-// Distance, unit normal, gap, xi and -ln(xi) of n pairs from their separations (as
-// Lubrication::resistance does for one pair), in two loops so that the first vectorises.
-void pair_geometry(std::size_t n, const double* __restrict rx, const double* __restrict ry, const double* __restrict rz,
-                   const double* __restrict d2, const double* __restrict sum, const double* __restrict two_over_sum,
-                   double h_in, double* __restrict nx, double* __restrict ny, double* __restrict nz,
-                   double* __restrict h, double* __restrict xi, double* __restrict lg) {
-  for (std::size_t k = 0; k < n; ++k) {
+using detail::PairBlock;
+
+// Distance, unit normal, gap, xi and -ln(xi) of the first n pairs of a block from their
+// separations (as Lubrication::resistance does for one pair), in two loops so that the first
+// vectorises and the log calls of successive pairs overlap. (ivdep: the arrays are distinct,
+// which GCC would otherwise check at run time, for too many pairs of arrays to vectorise.)
+void block_geometry(PairBlock& b, int n, double h_in) {
+  const double* rx = b.rx.data();
+  const double* ry = b.ry.data();
+  const double* rz = b.rz.data();
+  const double* d2 = b.d2.data();
+  const double* sum = b.sum.data();
+  const double* two_over_sum = b.two_over_sum.data();
+  double* nx = b.nx.data();
+  double* ny = b.ny.data();
+  double* nz = b.nz.data();
+  double* h = b.h.data();
+  double* xi = b.xi.data();
+  double* lg = b.lg.data();
+#pragma GCC ivdep
+  for (int k = 0; k < n; ++k) {
     const double d = std::sqrt(d2[k]);
     nx[k] = rx[k] / d;
     ny[k] = ry[k] / d;
@@ -46,16 +60,60 @@ void pair_geometry(std::size_t n, const double* __restrict rx, const double* __r
     h[k] = d - sum[k];
     xi[k] = two_over_sum[k] * std::max(h[k], h_in);
   }
-  for (std::size_t k = 0; k < n; ++k) lg[k] = -std::log(xi[k]);
+  for (int k = 0; k < n; ++k) lg[k] = -std::log(xi[k]);
+}
+
+// Lubrication::apply for the first n pairs of a block, vectorised across pairs.
+template <bool Rotation>
+void block_lubrication(PairBlock& b, int n) {
+  const double* xa = b.xa.data();
+  const double* ya = b.ya.data();
+  const double* yb_ii = b.yb_ii.data();
+  const double* yb_ji = b.yb_ji.data();
+  const double* yc_ii = b.yc_ii.data();
+  const double* yc_jj = b.yc_jj.data();
+  const double* yc_ij = b.yc_ij.data();
+  const double* nx = b.nx.data();
+  const double* ny = b.ny.data();
+  const double* nz = b.nz.data();
+  const double* vx = b.vx.data();
+  const double* vy = b.vy.data();
+  const double* vz = b.vz.data();
+  const double* wix = b.wix.data();
+  const double* wiy = b.wiy.data();
+  const double* wiz = b.wiz.data();
+  const double* wjx = b.wjx.data();
+  const double* wjy = b.wjy.data();
+  const double* wjz = b.wjz.data();
+  double* fx = b.fx.data();
+  double* fy = b.fy.data();
+  double* fz = b.fz.data();
+  double* tix = b.tix.data();
+  double* tiy = b.tiy.data();
+  double* tiz = b.tiz.data();
+  double* tjx = b.tjx.data();
+  double* tjy = b.tjy.data();
+  double* tjz = b.tjz.data();
+#pragma GCC ivdep
+  for (int k = 0; k < n; ++k) {
+    const Resistance r{xa[k], ya[k], yb_ii[k], yb_ji[k], yc_ii[k], yc_jj[k], yc_ij[k]};
+    const double nrm[3] = {nx[k], ny[k], nz[k]}, v[3] = {vx[k], vy[k], vz[k]};
+    double wi[3] = {0, 0, 0}, wj[3] = {0, 0, 0};
+    if constexpr (Rotation) {
+      wi[0] = wix[k], wi[1] = wiy[k], wi[2] = wiz[k];
+      wj[0] = wjx[k], wj[1] = wjy[k], wj[2] = wjz[k];
+    }
+    double F[3], Ti[3], Tj[3];
+    Lubrication::apply<Rotation>(r, nrm, v, wi, wj, F, Ti, Tj);
+    fx[k] = F[0], fy[k] = F[1], fz[k] = F[2];
+    if constexpr (Rotation) {
+      tix[k] = Ti[0], tiy[k] = Ti[1], tiz[k] = Ti[2];
+      tjx[k] = Tj[0], tjy[k] = Tj[1], tjz[k] = Tj[2];
+    }
+  }
 }
 
 }  // namespace
-
-void ForceModel::InRange::resize(std::size_t n) {
-  if (m.size() >= n) return;   // grow only
-  for (auto* a : {&m, &kz, &coef}) a->resize(n);
-  for (auto* a : {&rx, &ry, &rz, &d2, &sum, &two_over_sum, &nx, &ny, &nz, &h, &xi, &lg}) a->resize(n);
-}
 
 void ForceModel::compute(const State& s, const std::vector<Vec3>& u, const std::vector<Vec3>& w,
                          const ShearState& shear, NeighbourList& nl, double spring_dt, ForceMode mode,
@@ -100,12 +158,12 @@ void ForceModel::compute_impl(const State& s, const std::vector<Vec3>& u, const 
     }
   }
 
-  // The pair loop runs in three passes over the listed pairs, each a tight loop: (1) minimum
-  // images, keeping the pairs within range; (2) distances, normals, gaps and the logarithms of
-  // the lubrication resistances, free of branches so that the square roots, divisions and log
-  // calls of successive pairs overlap; (3) the forces, accumulated in list order. Every pair
-  // takes the operations of the single-loop formulation in the same order, so the sums are
-  // the same to the bit.
+  // The pair loop takes the list in blocks of consecutive pairs and each block in passes, each a
+  // tight loop: (1) minimum images, keeping the pairs within range; (2) distances, normals, gaps
+  // and logarithms; (3) resistances and velocities gathered per pair; (4) lubrication forces,
+  // vectorised across pairs; (5) contacts; (6) the sums into the particles and the stress, in
+  // list order; (7) the record for an implicit integrator. Every pair takes the operations of a
+  // single loop over the list in the same order, so that the sums are the same to the bit.
   const Vec3 image_velocity(shear.rate[0] * L, shear.rate[1] * L, 0.0);  // of the upper image: u_j - k_z (g L)
   const auto& pairs = nl.pairs();
   auto& springs = nl.springs();
@@ -115,118 +173,179 @@ void ForceModel::compute_impl(const State& s, const std::vector<Vec3>& u, const 
   const PairCoefficients* table = table_.data();
   const int* species = species_.data();
   const int ns = nspecies_;
+  PairBlock& b = block_;
 
-  // (1) Minimum images; pairs beyond range are dropped (and a friction spring forgets them).
-  InRange& q = near_;
-  q.resize(pairs.size());
-  std::size_t nq = 0;
-  for (std::size_t m = 0; m < pairs.size(); ++m) {
-    const int i = pairs[m].i, j = pairs[m].j;
-    int kz;
-    const Vec3 r = box.min_image(s.pos[i], s.pos[j], kz);
-    const int ci = species[i] * ns + species[j];
-    const PairCoefficients& c = table[ci];
-    const double reach = c.sum + lub.h_out;
-    const double d2 = r.squaredNorm();
-    if (d2 >= reach * reach) {
-      if constexpr (Friction) springs[m].setZero();
-      continue;
-    }
-    q.m[nq] = static_cast<int>(m);
-    q.kz[nq] = kz;
-    q.coef[nq] = ci;
-    q.rx[nq] = r.x();
-    q.ry[nq] = r.y();
-    q.rz[nq] = r.z();
-    q.d2[nq] = d2;
-    q.sum[nq] = c.sum;
-    q.two_over_sum[nq] = c.two_over_sum;
-    ++nq;
-  }
-
-  // (2) Geometry and logarithms of the pairs in range.
-  pair_geometry(nq, q.rx.data(), q.ry.data(), q.rz.data(), q.d2.data(), q.sum.data(), q.two_over_sum.data(), lub.h_in,
-                q.nx.data(), q.ny.data(), q.nz.data(), q.h.data(), q.xi.data(), q.lg.data());
-
-  // (3) Forces. The running force and torque of the current first particle i stay in registers:
-  // the list is sorted by (i, j), so that while i repeats no other pair touches them and the
-  // sums are those of accumulating in memory (for any list order they remain correct).
   double worst_overlap = 0;
   int worst_pair = -1;
   Mat3 sl = Mat3::Zero(), sc = Mat3::Zero();
+  // The running force and torque of the current first particle of the pairs stay in registers:
+  // the list is sorted by (i, j), so that while i repeats no other pair touches them and the sums
+  // are those of accumulating in memory (for any list order they remain correct).
   int cur = -1;
   Vec3 f_cur = Vec3::Zero(), t_cur = Vec3::Zero();
-  for (std::size_t k = 0; k < nq; ++k) {
-    const int m = q.m[k];
-    const int i = pairs[m].i, j = pairs[m].j;
-    if (i != cur) {
-      if (cur >= 0) {
-        out.force[cur] = f_cur;
-        out.torque[cur] = t_cur;
+
+  for (std::size_t m0 = 0; m0 < pairs.size(); m0 += detail::pair_block) {
+    const std::size_t m1 = std::min(pairs.size(), m0 + detail::pair_block);
+
+    // (1) Minimum images; the pairs beyond range are dropped (and a friction spring forgets them).
+    int nq = 0;
+    for (std::size_t m = m0; m < m1; ++m) {
+      const int i = pairs[m].i, j = pairs[m].j;
+      int kz;
+      const Vec3 r = box.min_image(s.pos[i], s.pos[j], kz);
+      const int ci = species[i] * ns + species[j];
+      const PairCoefficients& c = table[ci];
+      const double reach = c.sum + lub.h_out;
+      const double d2 = r.squaredNorm();
+      if (d2 >= reach * reach) {
+        if constexpr (Friction) springs[m].setZero();
+        continue;
       }
-      cur = i;
-      f_cur = out.force[i];
-      t_cur = out.torque[i];
+      b.m[nq] = static_cast<int>(m);
+      b.i[nq] = i;
+      b.j[nq] = j;
+      b.kz[nq] = kz;
+      b.coef[nq] = ci;
+      b.rx[nq] = r.x();
+      b.ry[nq] = r.y();
+      b.rz[nq] = r.z();
+      b.d2[nq] = d2;
+      b.sum[nq] = c.sum;
+      b.two_over_sum[nq] = c.two_over_sum;
+      ++nq;
     }
-    const int kz = q.kz[k];
-    const PairCoefficients& c = table[q.coef[k]];
-    const Vec3 r(q.rx[k], q.ry[k], q.rz[k]);
-    const Vec3 nrm(q.nx[k], q.ny[k], q.nz[k]);
-    const double h = q.h[k];
-    const Vec3 v = u[i] - u[j] + static_cast<double>(kz) * image_velocity;
-    const Resistance res = Lubrication::resistance_at(c, q.xi[k], q.lg[k]);
-    if (apply_lub) {
-      Vec3 Fi, Ti, Tj;
-      Lubrication::apply<Rotation>(res, nrm, v, Rotation ? w[i] : Vec3::Zero().eval(), Rotation ? w[j] : Vec3::Zero().eval(), Fi, Ti, Tj);
-      f_cur += Fi;
-      out.force[j] -= Fi;
+
+    // (2) Geometry and logarithms.
+    block_geometry(b, nq, lub.h_in);
+
+    // (3) Resistances, relative velocities and spins; the contacts are listed.
+    int nc = 0;
+    for (int k = 0; k < nq; ++k) {
+      const Resistance res = Lubrication::resistance_at(table[b.coef[k]], b.xi[k], b.lg[k]);
+      b.xa[k] = res.xa;
+      b.ya[k] = res.ya;
+      b.yb_ii[k] = res.yb_ii;
+      b.yb_ji[k] = res.yb_ji;
+      b.yc_ii[k] = res.yc_ii;
+      b.yc_jj[k] = res.yc_jj;
+      b.yc_ij[k] = res.yc_ij;
+      const int i = b.i[k], j = b.j[k];
+      const Vec3 v = u[i] - u[j] + static_cast<double>(b.kz[k]) * image_velocity;
+      b.vx[k] = v.x();
+      b.vy[k] = v.y();
+      b.vz[k] = v.z();
       if constexpr (Rotation) {
-        t_cur += Ti;
-        out.torque[j] += Tj;
+        b.wix[k] = w[i].x();
+        b.wiy[k] = w[i].y();
+        b.wiz[k] = w[i].z();
+        b.wjx[k] = w[j].x();
+        b.wjy[k] = w[j].y();
+        b.wjz[k] = w[j].z();
       }
-      sl.noalias() += Fi * r.transpose();
+      b.contact[nc] = k;
+      nc += b.h[k] < 0.0;
     }
-    if (resistance) resistance->push_back({i, j, kz, nrm, r, res, Resistance{}, -1, h});
-    if (h < 0.0) {
+
+    // (4) Lubrication.
+    if (apply_lub) block_lubrication<Rotation>(b, nq);
+
+    // (5) Contacts: normal springs and the tangential springs with their history. A listed pair
+    // out of contact forgets its spring.
+    if constexpr (Friction) {
+      for (int k = 0, c = 0; k < nq; ++k) {
+        if (c < nc && b.contact[c] == k) ++c;
+        else springs[b.m[k]].setZero();
+      }
+    }
+    for (int c = 0; c < nc; ++c) {
+      const int k = b.contact[c];
+      const int m = b.m[k];
+      const PairCoefficients& cf = table[b.coef[k]];
+      const double h = b.h[k];
+      const Vec3 nrm(b.nx[k], b.ny[k], b.nz[k]);
       ++out.contacts;
-      const double frac = -h / std::min(c.a_i, c.a_j);
+      const double frac = -h / std::min(cf.a_i, cf.a_j);
       if (frac > worst_overlap) {
         worst_overlap = frac;
         worst_pair = m;
       }
       Vec3 Fc = contact.normal_force(nrm, h);
-      if (resistance) {
-        ResistancePair& rec = resistance->back();
-        rec.contact = m;
-        rec.spring.xa = implicit_dt * contact.kn;
-      }
       if constexpr (Friction) {
-        Vec3 slip = v;
-        if constexpr (Rotation) slip += (c.a_i * w[i] + c.a_j * w[j]).cross(nrm);
+        Vec3 slip(b.vx[k], b.vy[k], b.vz[k]);
+        if constexpr (Rotation) slip += (cf.a_i * w[b.i[k]] + cf.a_j * w[b.j[k]]).cross(nrm);
         const Vec3 Ft = contact.tangential_force(nrm, h, slip, advance_dt, springs[m]);
-        if (resistance && !contact.sliding(h, springs[m])) {
-          // A sticking spring: F_t = -kt xi(n+1), xi(n+1) = xi(n) + dt slip(u), slip = v_t + (a_i w_i + a_j w_j) x n.
-          Resistance& kr = resistance->back().spring;
-          const double kt = implicit_dt * contact.kt;
-          kr.ya = kt;
-          kr.yb_ii = -kt * c.a_i;
-          kr.yb_ji = -kt * c.a_j;
-          kr.yc_ii = kt * c.a_i * c.a_i;
-          kr.yc_jj = kt * c.a_j * c.a_j;
-          kr.yc_ij = kt * c.a_i * c.a_j;
-        }
         Fc += Ft;
         if constexpr (Rotation) {
           const Vec3 nxF = nrm.cross(Ft);
-          t_cur += c.a_i * nxF;
-          out.torque[j] += c.a_j * nxF;
+          b.tci[c] = cf.a_i * nxF;
+          b.tcj[c] = cf.a_j * nxF;
         }
       }
-      f_cur += Fc;
-      out.force[j] -= Fc;
-      sc.noalias() += Fc * r.transpose();
-    } else if constexpr (Friction) {
-      springs[m].setZero();   // a contact that separates forgets its history
+      b.fc[c] = Fc;
+    }
+
+    // (6) Sums, in list order.
+    for (int k = 0, c = 0; k < nq; ++k) {
+      const int i = b.i[k], j = b.j[k];
+      if (i != cur) {
+        if (cur >= 0) {
+          out.force[cur] = f_cur;
+          out.torque[cur] = t_cur;
+        }
+        cur = i;
+        f_cur = out.force[i];
+        t_cur = out.torque[i];
+      }
+      const Vec3 r(b.rx[k], b.ry[k], b.rz[k]);
+      if (apply_lub) {
+        const Vec3 Fi(b.fx[k], b.fy[k], b.fz[k]);
+        f_cur += Fi;
+        out.force[j] -= Fi;
+        if constexpr (Rotation) {
+          t_cur += Vec3(b.tix[k], b.tiy[k], b.tiz[k]);
+          out.torque[j] += Vec3(b.tjx[k], b.tjy[k], b.tjz[k]);
+        }
+        sl.noalias() += Fi * r.transpose();
+      }
+      if (c < nc && b.contact[c] == k) {
+        if constexpr (Friction && Rotation) {
+          t_cur += b.tci[c];
+          out.torque[j] += b.tcj[c];
+        }
+        const Vec3& Fc = b.fc[c];
+        f_cur += Fc;
+        out.force[j] -= Fc;
+        sc.noalias() += Fc * r.transpose();
+        ++c;
+      }
+    }
+
+    // (7) The resistance record: lubrication of each pair and, in contact, spring_dt times the
+    // stiffness of its springs (a sticking tangential spring: F_t = -kt xi(n+1),
+    // xi(n+1) = xi(n) + dt slip(u), slip = v_t + (a_i w_i + a_j w_j) x n).
+    if (resistance) {
+      for (int k = 0, c = 0; k < nq; ++k) {
+        const PairCoefficients& cf = table[b.coef[k]];
+        const Resistance res{b.xa[k], b.ya[k], b.yb_ii[k], b.yb_ji[k], b.yc_ii[k], b.yc_jj[k], b.yc_ij[k]};
+        resistance->push_back({b.i[k], b.j[k], b.kz[k], Vec3(b.nx[k], b.ny[k], b.nz[k]), Vec3(b.rx[k], b.ry[k], b.rz[k]),
+                               res, Resistance{}, -1, b.h[k]});
+        if (c < nc && b.contact[c] == k) {
+          ++c;
+          ResistancePair& rec = resistance->back();
+          rec.contact = b.m[k];
+          rec.spring.xa = implicit_dt * contact.kn;
+          if (Friction && !contact.sliding(b.h[k], springs[b.m[k]])) {
+            Resistance& kr = rec.spring;
+            const double kt = implicit_dt * contact.kt;
+            kr.ya = kt;
+            kr.yb_ii = -kt * cf.a_i;
+            kr.yb_ji = -kt * cf.a_j;
+            kr.yc_ii = kt * cf.a_i * cf.a_i;
+            kr.yc_jj = kt * cf.a_j * cf.a_j;
+            kr.yc_ij = kt * cf.a_i * cf.a_j;
+          }
+        }
+      }
     }
   }
   if (cur >= 0) {

@@ -1,6 +1,7 @@
 #pragma once
 // Sums the HLGD forces over particles and pairs. The pair loop is written once and specialised
 // at compile time for friction (tangential history) and rotation (spin degrees of freedom).
+#include <array>
 #include <vector>
 
 #include "engine/forces.hpp"
@@ -32,6 +33,31 @@ struct ForceResult {
   int contacts = 0;
   double drag_power = 0;
 };
+
+namespace detail {
+
+// The pair loop visits the neighbour list in blocks of `block` consecutive pairs, in several
+// passes over each block (force_model.cpp). The pairs of a block within interaction range are
+// laid out one array per quantity, sized to stay in the L1 cache, so that the passes vectorise
+// across pairs; reused across calls, so nothing is allocated per step (compute() is therefore
+// not reentrant on one ForceModel). Internal to ForceModel.
+inline constexpr int pair_block = 64;
+struct PairBlock {
+  template <class T>
+  using Lane = std::array<T, pair_block>;
+  alignas(64) Lane<int> m, i, j, kz, coef;    // list index, particles, image count, coefficient index
+  alignas(64) Lane<double> rx, ry, rz, d2;    // separation r_j - r_i and its squared norm
+  alignas(64) Lane<double> sum, two_over_sum; // a_i + a_j and 2 / (a_i + a_j)
+  alignas(64) Lane<double> nx, ny, nz, h, xi, lg;   // unit normal, gap, xi and -ln(xi)
+  alignas(64) Lane<double> xa, ya, yb_ii, yb_ji, yc_ii, yc_jj, yc_ij;   // lubrication resistances
+  alignas(64) Lane<double> vx, vy, vz, wix, wiy, wiz, wjx, wjy, wjz;    // u_i - u_j (with the image velocity), w_i, w_j
+  alignas(64) Lane<double> fx, fy, fz, tix, tiy, tiz, tjx, tjy, tjz;    // lubrication force on i, torques on i, j
+  // Contacts among them: index into the arrays above, total contact force on i, torques on i, j.
+  alignas(64) Lane<int> contact;
+  alignas(64) Lane<Vec3> fc, tci, tcj;
+};
+
+}  // namespace detail
 
 enum class ForceMode {
   all,                 // drag + lubrication + contacts, all applied (explicit integration)
@@ -71,20 +97,9 @@ class ForceModel {
                     const ShearState& shear, NeighbourList& nl, double spring_dt, ForceMode mode,
                     ForceResult& out, std::vector<ResistancePair>* resistance, long long step) const;
 
-  // The pairs of the neighbour list within interaction range at the current positions, in list
-  // order, laid out one array per quantity for the pair loop's passes (reused across calls, so
-  // that a step allocates nothing once the arrays have grown; compute() is not reentrant).
-  struct InRange {
-    std::vector<int> m, kz, coef;                 // list index, image count, coefficient index
-    std::vector<double> rx, ry, rz, d2;           // separation r_j - r_i and its squared norm
-    std::vector<double> sum, two_over_sum;        // a_i + a_j and 2 / (a_i + a_j)
-    std::vector<double> nx, ny, nz, h, xi, lg;    // unit normal, gap, xi and -ln(xi)
-    void resize(std::size_t n);
-  };
-
   Lubrication lub_;
   Contact contact_;
-  mutable InRange near_;
+  mutable detail::PairBlock block_;   // scratch of the pair loop
   bool friction_, rotation_;
   double max_overlap_fraction_;
   std::vector<int> species_;

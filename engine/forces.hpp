@@ -70,16 +70,40 @@ struct Lubrication {
   template <bool Rotation>
   [[gnu::always_inline]] static inline void apply(const Resistance& r, const Vec3& n, const Vec3& v, const Vec3& wi, const Vec3& wj,
                     Vec3& Fi, Vec3& Ti, Vec3& Tj) {
-    const double vn = n.dot(v);
-    const Vec3 vt = v - vn * n;
-    Fi = -r.xa * vn * n - r.ya * vt;
+    apply<Rotation>(r, n.data(), v.data(), wi.data(), wj.data(), Fi.data(), Ti.data(), Tj.data());
+  }
+
+  // The same on plain arrays of three components, written out component by component so that a
+  // loop over pairs vectorises across pairs (Eigen's own packets would prevent it). The order of
+  // the operations is that of the vector expressions F = -X^A (v.n) n - Y^A v_t
+  // + Y^B_ii w_i x n + Y^B_ji w_j x n, T_i = Y^B_ii n x v - Y^C_ii w_i,t - Y^C_ij w_j,t and
+  // T_j = Y^B_ji n x v - Y^C_ij w_i,t - Y^C_jj w_j,t. Ti, Tj are left alone without rotation.
+  template <bool Rotation>
+  [[gnu::always_inline]] static inline void apply(const Resistance& r, const double* n, const double* v, const double* wi,
+                                                  const double* wj, double* Fi, double* Ti, double* Tj) {
+    auto dot = [](const double* a, const double* b) { return (a[0] * b[0] + a[1] * b[1]) + a[2] * b[2]; };
+    auto cross = [](const double* a, const double* b, double* c) {
+      c[0] = a[1] * b[2] - a[2] * b[1];
+      c[1] = a[2] * b[0] - a[0] * b[2];
+      c[2] = a[0] * b[1] - a[1] * b[0];
+    };
+    const double vn = dot(n, v);
+    double F[3];
+    for (int a = 0; a < 3; ++a) F[a] = -r.xa * vn * n[a] - r.ya * (v[a] - vn * n[a]);
     if constexpr (Rotation) {
-      Fi += r.yb_ii * wi.cross(n) + r.yb_ji * wj.cross(n);
-      const Vec3 nxv = n.cross(v);
-      const Vec3 wit = wi - n.dot(wi) * n, wjt = wj - n.dot(wj) * n;
-      Ti = r.yb_ii * nxv - r.yc_ii * wit - r.yc_ij * wjt;
-      Tj = r.yb_ji * nxv - r.yc_ij * wit - r.yc_jj * wjt;
+      double wixn[3], wjxn[3], nxv[3];
+      cross(wi, n, wixn);
+      cross(wj, n, wjxn);
+      cross(n, v, nxv);
+      const double wi_n = dot(n, wi), wj_n = dot(n, wj);
+      for (int a = 0; a < 3; ++a) {
+        F[a] += r.yb_ii * wixn[a] + r.yb_ji * wjxn[a];
+        const double wit = wi[a] - wi_n * n[a], wjt = wj[a] - wj_n * n[a];
+        Ti[a] = r.yb_ii * nxv[a] - r.yc_ii * wit - r.yc_ij * wjt;
+        Tj[a] = r.yb_ji * nxv[a] - r.yc_ij * wit - r.yc_jj * wjt;
+      }
     }
+    for (int a = 0; a < 3; ++a) Fi[a] = F[a];
   }
 };
 
