@@ -176,7 +176,7 @@ void ForceModel::compute_impl(const State& s, const std::vector<Vec3>& u, const 
   PairBlock& b = block_;
 
   double worst_overlap = 0;
-  int worst_pair = -1;
+  int worst_pair = -1, contacts = 0;
   Mat3 sl = Mat3::Zero(), sc = Mat3::Zero();
   // The running force and torque of the current first particle of the pairs stay in registers:
   // the list is sorted by (i, j), so that while i repeats no other pair touches them and the sums
@@ -263,7 +263,7 @@ void ForceModel::compute_impl(const State& s, const std::vector<Vec3>& u, const 
       const PairCoefficients& cf = table[b.coef[k]];
       const double h = b.h[k];
       const Vec3 nrm(b.nx[k], b.ny[k], b.nz[k]);
-      ++out.contacts;
+      ++contacts;
       const double frac = -h / std::min(cf.a_i, cf.a_j);
       if (frac > worst_overlap) {
         worst_overlap = frac;
@@ -352,6 +352,7 @@ void ForceModel::compute_impl(const State& s, const std::vector<Vec3>& u, const 
     out.force[cur] = f_cur;
     out.torque[cur] = t_cur;
   }
+  out.contacts = contacts;
   const double inv_v = 1.0 / s.box.volume();
   out.stress_lubrication = sl * inv_v;
   out.stress_contact = sc * inv_v;
