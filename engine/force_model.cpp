@@ -35,8 +35,7 @@ namespace {
 using detail::PairBlock;
 
 // Distance, unit normal, gap, xi and -ln(xi) of the first n pairs of a block from their
-// separations (as Lubrication::resistance does for one pair), in two loops so that the first
-// vectorises and the log calls of successive pairs overlap. (ivdep: the arrays are distinct,
+// separations, as Lubrication::resistance does for one pair. (ivdep: the arrays are distinct,
 // which GCC would otherwise check at run time, for too many pairs of arrays to vectorise.)
 void block_geometry(PairBlock& b, int n, double h_in) {
   const double* rx = b.rx.data();
@@ -59,8 +58,8 @@ void block_geometry(PairBlock& b, int n, double h_in) {
     nz[k] = rz[k] / d;
     h[k] = d - sum[k];
     xi[k] = two_over_sum[k] * std::max(h[k], h_in);
+    lg[k] = -log_positive(xi[k]);
   }
-  for (int k = 0; k < n; ++k) lg[k] = -std::log(xi[k]);
 }
 
 // Lubrication::apply for the first n pairs of a block, vectorised across pairs.

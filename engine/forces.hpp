@@ -2,7 +2,9 @@
 // The HLGD force model (DESIGN.md §1, paper appendix A). The physics of each interaction is a
 // small evaluator; the pair loop (PairLoop, below) visits pairs, applies the Lees-Edwards image
 // velocity, accumulates forces, torques and stresslets, and knows none of the formulas.
+#include <bit>
 #include <cmath>
+#include <cstdint>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -15,6 +17,40 @@
 namespace shearfarm {
 
 using Mat3 = Eigen::Matrix3d;
+
+// Natural logarithm of a positive, normal, finite x: fdlibm's __ieee754_log (error below 1 ulp)
+// without its branches, so that a loop over many x vectorises, and with the same result for x
+// whether it is taken in a vector lane or alone (basic IEEE operations only; needs FP contraction
+// off, as the build sets). x = 2^k (1 + f), sqrt(2)/2 <= 1 + f < sqrt(2), s = f / (2 + f),
+// log(1 + f) = f - s (f - R(s^2)) with R a minimax polynomial.
+inline double log_positive(double x) {
+  constexpr double ln2_hi = 6.93147180369123816490e-01, ln2_lo = 1.90821492927058770002e-10;
+  constexpr double Lg1 = 6.666666666666735130e-01, Lg2 = 3.999999999940941908e-01, Lg3 = 2.857142874366239149e-01,
+                   Lg4 = 2.222219843214978396e-01, Lg5 = 1.818357216161805012e-01, Lg6 = 1.531383769920937332e-01,
+                   Lg7 = 1.479819860511658591e-01;
+  const std::uint64_t bits = std::bit_cast<std::uint64_t>(x);
+  std::int64_t hx = static_cast<std::int64_t>(bits >> 32);   // sign bit clear: x > 0
+  std::int64_t k = (hx >> 20) - 1023;
+  hx &= 0x000fffff;
+  const std::int64_t half = (hx + 0x95f64) & 0x100000;   // mantissa above sqrt(2): take x/2
+  const std::uint64_t m = (static_cast<std::uint64_t>(hx | (half ^ 0x3ff00000)) << 32) | (bits & 0xffffffffu);
+  k += half >> 20;
+  const double f = std::bit_cast<double>(m) - 1.0;
+  // (double)k, exactly, by the 1.5 2^52 trick (no int64 -> double conversion in AVX2)
+  const double dk = std::bit_cast<double>(static_cast<std::uint64_t>(0x4338000000000000LL + k)) - 6755399441055744.0;
+  const double s = f / (2.0 + f);
+  const double z = s * s, w = z * z;
+  const double t1 = w * (Lg2 + w * (Lg4 + w * Lg6));
+  const double t2 = z * (Lg1 + w * (Lg3 + w * (Lg5 + w * Lg7)));
+  const double R = t2 + t1;
+  const double hfsq = 0.5 * f * f;
+  // fdlibm's two forms (its k == 0 forms are these with k = 0, to the bit).
+  const double wide = dk * ln2_hi - ((hfsq - (s * (hfsq + R) + dk * ln2_lo)) - f);
+  const double narrow = dk * ln2_hi - ((s * (f - R) - dk * ln2_lo) - f);
+  // Select by bit mask rather than ?:, which GCC 12 leaves as a branch that stops vectorisation.
+  const std::uint64_t use_wide = static_cast<std::uint64_t>(-static_cast<std::int64_t>(((hx - 0x6147a) | (0x6b851 - hx)) > 0));
+  return std::bit_cast<double>((std::bit_cast<std::uint64_t>(wide) & use_wide) | (std::bit_cast<std::uint64_t>(narrow) & ~use_wide));
+}
 
 // Jeffrey & Onishi leading-order resistances for a pair of radii (a_i, a_j), split into the
 // parts multiplying 1/xi and ln(1/xi), xi = 2 max(h, h_in)/(a_i + a_j) (DESIGN.md §1).
@@ -55,7 +91,7 @@ struct Lubrication {
 
   Resistance resistance(const PairCoefficients& c, double h) const {
     const double x = xi(c, h);
-    return resistance_at(c, x, -std::log(x));
+    return resistance_at(c, x, -log_positive(x));
   }
 
   // The two halves of resistance(), for a pair loop that takes the logarithms of many pairs in
