@@ -4,6 +4,7 @@
 //   a(n+1)   = F(x(n+1), u(n+1/2)) / m
 //   u(n+1)   = u(n) + dt/2 (a(n) + a(n+1))
 // and the same for the spin without a position update.
+#include <algorithm>
 #include <cmath>
 
 #include "engine/integrator.hpp"
@@ -89,22 +90,41 @@ class ExplicitVerlet final : public Integrator {
   }
 
  private:
-  void accelerations(const StepContext& ctx, std::vector<Vec3>& a, std::vector<Vec3>& alpha) const {
+  // a = F / m and alpha = T / I, as divisions over the flat 3N components (they vectorise) by
+  // the masses and moments of inertia repeated per component, computed once (the radii of a
+  // simulation are fixed).
+  void accelerations(const StepContext& ctx, std::vector<Vec3>& a, std::vector<Vec3>& alpha) {
     const State& s = ctx.state;
     const int n = s.size();
+    if (mass3_.size() != static_cast<std::size_t>(3 * n)) {
+      mass3_.resize(3 * n);
+      inertia3_.resize(3 * n);
+      for (int i = 0; i < n; ++i) {
+        const double r = s.radius[i];
+        const double m = 4.0 / 3.0 * defaults::pi * r * r * r * ctx.density;
+        for (int c = 0; c < 3; ++c) {
+          mass3_[3 * i + c] = m;
+          inertia3_[3 * i + c] = 0.4 * m * r * r;
+        }
+      }
+    }
     a.resize(n);
     alpha.resize(n);
-    for (int i = 0; i < n; ++i) {
-      const double r = s.radius[i];
-      const double m = 4.0 / 3.0 * defaults::pi * r * r * r * ctx.density;
-      a[i] = out_.force[i] / m;
-      alpha[i] = ctx.forces.rotation() ? Vec3(out_.torque[i] / (0.4 * m * r * r)) : Vec3::Zero();
-    }
+    divide(out_.force, mass3_, a);
+    if (ctx.forces.rotation()) divide(out_.torque, inertia3_, alpha);
+    else std::fill(alpha.begin(), alpha.end(), Vec3::Zero());
+  }
+  static void divide(const std::vector<Vec3>& x, const std::vector<double>& by, std::vector<Vec3>& out) {
+    static_assert(sizeof(Vec3) == 3 * sizeof(double), "Vec3 arrays are read as flat arrays of components");
+    const double* xs = x.front().data();
+    double* o = out.front().data();
+    for (std::size_t k = 0; k < by.size(); ++k) o[k] = xs[k] / by[k];
   }
 
   ForceResult out_;
   std::vector<Vec3> acc_, ang_, acc_new_, ang_new_, dx_, uh_, wh_;
   std::vector<int> kz_;
+  std::vector<double> mass3_, inertia3_;   // per component: m_i, m_i, m_i, m_i+1, ... and the same for I
 };
 
 }  // namespace
