@@ -6,9 +6,11 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 
 option(SHEARFARM_NATIVE "Tune for this machine's CPU (-march=native, overrides SHEARFARM_ARCH)" OFF)
-# The x86-64 instruction set level: x86-64-v3 (AVX2 and FMA: Haswell, Zen and later) lets the
-# pair loop vectorise four pairs wide; x86-64 gives a binary for any x86-64 CPU.
-set(SHEARFARM_ARCH "x86-64-v3" CACHE STRING "x86-64 instruction set level for -march (x86-64, x86-64-v2, x86-64-v3, ...)")
+# An x86-64 instruction set level for -march, empty for the compiler's default (baseline x86-64).
+# x86-64-v3 (AVX2 and FMA: Haswell, Zen and later) vectorises the pair loop four pairs wide (7%
+# faster at N = 500), but GCC 12 then reports false -Warray-bounds/-Wmaybe-uninitialized in Eigen's
+# AVX code, which SHEARFARM_WERROR turns into errors; hence not the default.
+set(SHEARFARM_ARCH "" CACHE STRING "x86-64 instruction set level for -march (e.g. x86-64-v3), empty for the default")
 option(SHEARFARM_SANITIZE "Build with address and undefined-behaviour sanitizers" OFF)
 option(SHEARFARM_WERROR "Treat warnings as errors" OFF)
 option(SHEARFARM_TESTS "Build the tests" ON)
