@@ -69,8 +69,8 @@ double default_time_step(const Scene& s) {
   //   results equal those at dt/2.
   // - implicit: in units of X^A(h_in)/kn (0.47, the relaxation time of a contact spring against
   //   the lubrication floor), dt = 0.04 X^A(h_in)/kn (0.0189 = 1.9e-4 strain, 94 explicit steps)
-  //   keeps eta* within 0.15% and Z within 1.5% of the explicit reference at phi 0.50-0.55
-  //   (3.6% at 0.40) over 0.4 strain from one state; at twice that the explicit tangential
+  //   keeps eta* within 0.13% and Z within 1.4% of the explicit reference at phi 0.50-0.55
+  //   (2.9% at 0.40) over 0.4 strain from one state; at twice that the explicit tangential
   //   springs of dense frictional scenes overshoot (eta* -3%).
   // - inertialess: 0.02 X^A(h_in)/kn (0.0094). See `shearfarm converge` and README "Time step".
   const double rho = s.density();
