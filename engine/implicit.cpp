@@ -116,7 +116,7 @@ class Implicit final : public Integrator {
     // The resistance acts along the normal of the pair's mid-step (affine) separation: the solve
     // cancels the imposed approach along that normal, so that a pair rotating in the shear keeps
     // its gap to second order. With the normal at x^n every step moves rotating near-contact pairs
-    // apart by O(dgamma^2) and Z comes out low (5% at phi = 0.40 at this dt; 0.8% with the mid-step
+    // apart by O(dgamma^2) and Z comes out low (5% at phi = 0.40 at dt 0.0094; 2% with the mid-step
     // normal, README "Time step").
     const double gx = sh1.strain[0] - sh0.strain[0], gy = sh1.strain[1] - sh0.strain[1];
     for (ResistancePair& p : pairs_) p.n = (p.r + 0.5 * Vec3(gx * p.r.z(), gy * p.r.z(), 0.0)).normalized();
