@@ -111,15 +111,12 @@ class Implicit final : public Integrator {
     ctx.forces.compute(s, s.vel, s.spin, sh1, ctx.neighbours, dt,
                        inertialess_ ? ForceMode::contacts_implicit_and_record : ForceMode::contacts_and_record, out_,
                        &pairs_, ctx.step);
-    total_.resize(pairs_.size());
-    for (std::size_t m = 0; m < pairs_.size(); ++m) total_[m] = pairs_[m].res + pairs_[m].spring;
     // The resistance acts along the normal of the pair's mid-step (affine) separation: the solve
     // cancels the imposed approach along that normal, so that a pair rotating in the shear keeps
     // its gap to second order. With the normal at x^n every step moves rotating near-contact pairs
     // apart by O(dgamma^2) and Z comes out low (5% at phi = 0.40 at dt 0.0094; 2% with the mid-step
     // normal, README "Time step").
     const double gx = sh1.strain[0] - sh0.strain[0], gy = sh1.strain[1] - sh0.strain[1];
-    for (ResistancePair& p : pairs_) p.n = (p.r + 0.5 * Vec3(gx * p.r.z(), gy * p.r.z(), 0.0)).normalized();
 
     // Right-hand side and the diagonal blocks.
     b_.setZero(6 * n);
@@ -134,28 +131,30 @@ class Implicit final : public Integrator {
       self_[i] = {mt + 6.0 * defaults::pi * a, mr + (rot ? 8.0 * defaults::pi * a * a * a : 1.0)};
       Mat6& d = diag_[i];
       d.setZero();
-      d.topLeftCorner<3, 3>().diagonal().setConstant(mt + 6.0 * defaults::pi * a);
-      d.bottomRightCorner<3, 3>().diagonal().setConstant(mr + (rot ? 8.0 * defaults::pi * a * a * a : 1.0));
+      d.topLeftCorner<3, 3>().diagonal().setConstant(self_[i][0]);
+      d.bottomRightCorner<3, 3>().diagonal().setConstant(self_[i][1]);
       const Vec3 u_old = s.vel[i] - ForceModel::flow_velocity(sh1, s.pos[i].z(), L);
       const Vec3 w_old = rot ? Vec3(s.spin[i] - w_inf) : Vec3::Zero();
       b_.segment<3>(6 * i) = mt * u_old + out_.force[i];
       b_.segment<3>(6 * i + 3) = rot ? Vec3(mr * w_old + out_.torque[i]) : Vec3::Zero();
     }
     for (std::size_t m = 0; m < pairs_.size(); ++m) {
-      const ResistancePair& p = pairs_[m];
+      ResistancePair& p = pairs_[m];
+      p.n = (p.r + 0.5 * Vec3(gx * p.r.z(), gy * p.r.z(), 0.0)).normalized();
+      const Resistance total = p.res + p.spring;
       // Imposed relative motion of the pair: -g r_z in the plane, and the fluid spin.
       const Vec3 c(-sh1.rate[0] * p.r.z(), -sh1.rate[1] * p.r.z(), 0.0);
       Vec3 Fi, Ti = Vec3::Zero(), Tj = Vec3::Zero();
-      if (rot) Lubrication::apply<true>(total_[m], p.n, c, w_inf, w_inf, Fi, Ti, Tj);
-      else Lubrication::apply<false>(total_[m], p.n, c, w_inf, w_inf, Fi, Ti, Tj);
+      if (rot) Lubrication::apply<true>(total, p.n, c, w_inf, w_inf, Fi, Ti, Tj);
+      else Lubrication::apply<false>(total, p.n, c, w_inf, w_inf, Fi, Ti, Tj);
       b_.segment<3>(6 * p.i) += Fi;
       b_.segment<3>(6 * p.j) -= Fi;
       if (rot) {
         b_.segment<3>(6 * p.i + 3) += Ti;
         b_.segment<3>(6 * p.j + 3) += Tj;
       }
-      add_diagonal(p, total_[m], rot);
-      couplings_[m] = {p.i, p.j, {p.n.x(), p.n.y(), p.n.z()}, total_[m]};
+      add_diagonal(p, total, rot);
+      couplings_[m] = {p.i, p.j, {p.n.x(), p.n.y(), p.n.z()}, total};
     }
     // Invert the (symmetric positive definite) diagonal blocks once per step.
     inv_.resize(n);
@@ -256,7 +255,7 @@ class Implicit final : public Integrator {
   }
 
   // y = A x, A = M/dt + drag + R (R x is minus the lubrication and spring force of velocities x):
-  // the same map as Lubrication::apply, written on raw arrays over a compact per-pair record.
+  // Lubrication::apply on raw arrays over a compact per-pair record.
   template <bool Rotation>
   void apply_operator(const Eigen::VectorXd& x, Eigen::VectorXd& y) const {
     const std::size_t n = self_.size();
@@ -268,46 +267,23 @@ class Implicit final : public Integrator {
       for (int k = 0; k < 3; ++k) yp[6 * i + k] = t * xp[6 * i + k];
       for (int k = 3; k < 6; ++k) yp[6 * i + k] = r * xp[6 * i + k];
     }
+    static constexpr double zero[3] = {0, 0, 0};
     for (const Coupling& c : couplings_) {
       const double* xi = xp + 6 * c.i;
       const double* xj = xp + 6 * c.j;
       double* yi = yp + 6 * c.i;
       double* yj = yp + 6 * c.j;
-      const double n0 = c.n[0], n1 = c.n[1], n2 = c.n[2];
-      const double v0 = xi[0] - xj[0], v1 = xi[1] - xj[1], v2 = xi[2] - xj[2];
-      const double vn = n0 * v0 + n1 * v1 + n2 * v2;
-      // F_i = -xa vn n - ya (v - vn n)
-      const double a = (c.r.xa - c.r.ya) * vn;
-      double f0 = -c.r.ya * v0 - a * n0, f1 = -c.r.ya * v1 - a * n1, f2 = -c.r.ya * v2 - a * n2;
-      if constexpr (Rotation) {
-        const double* wi = xi + 3;
-        const double* wj = xj + 3;
-        // + Y^B_ii w_i x n + Y^B_ji w_j x n
-        const double s0 = c.r.yb_ii * wi[0] + c.r.yb_ji * wj[0];
-        const double s1 = c.r.yb_ii * wi[1] + c.r.yb_ji * wj[1];
-        const double s2 = c.r.yb_ii * wi[2] + c.r.yb_ji * wj[2];
-        f0 += s1 * n2 - s2 * n1;
-        f1 += s2 * n0 - s0 * n2;
-        f2 += s0 * n1 - s1 * n0;
-        // T_i = Y^B_ii n x v - Y^C_ii w_i,t - Y^C_ij w_j,t; T_j = Y^B_ji n x v - Y^C_ij w_i,t - Y^C_jj w_j,t
-        const double c0 = n1 * v2 - n2 * v1, c1 = n2 * v0 - n0 * v2, c2 = n0 * v1 - n1 * v0;
-        const double win = n0 * wi[0] + n1 * wi[1] + n2 * wi[2];
-        const double wjn = n0 * wj[0] + n1 * wj[1] + n2 * wj[2];
-        const double it0 = wi[0] - win * n0, it1 = wi[1] - win * n1, it2 = wi[2] - win * n2;
-        const double jt0 = wj[0] - wjn * n0, jt1 = wj[1] - wjn * n1, jt2 = wj[2] - wjn * n2;
-        yi[3] -= c.r.yb_ii * c0 - c.r.yc_ii * it0 - c.r.yc_ij * jt0;
-        yi[4] -= c.r.yb_ii * c1 - c.r.yc_ii * it1 - c.r.yc_ij * jt1;
-        yi[5] -= c.r.yb_ii * c2 - c.r.yc_ii * it2 - c.r.yc_ij * jt2;
-        yj[3] -= c.r.yb_ji * c0 - c.r.yc_ij * it0 - c.r.yc_jj * jt0;
-        yj[4] -= c.r.yb_ji * c1 - c.r.yc_ij * it1 - c.r.yc_jj * jt1;
-        yj[5] -= c.r.yb_ji * c2 - c.r.yc_ij * it2 - c.r.yc_jj * jt2;
+      const double v[3] = {xi[0] - xj[0], xi[1] - xj[1], xi[2] - xj[2]};
+      double f[3], ti[3], tj[3];
+      Lubrication::apply<Rotation>(c.r, c.n, v, Rotation ? xi + 3 : zero, Rotation ? xj + 3 : zero, f, ti, tj);
+      for (int k = 0; k < 3; ++k) {
+        yi[k] -= f[k];
+        yj[k] += f[k];
+        if constexpr (Rotation) {
+          yi[3 + k] -= ti[k];
+          yj[3 + k] -= tj[k];
+        }
       }
-      yi[0] -= f0;
-      yi[1] -= f1;
-      yi[2] -= f2;
-      yj[0] += f0;
-      yj[1] += f1;
-      yj[2] += f2;
     }
   }
   void apply_operator(bool rot, const Eigen::VectorXd& x, Eigen::VectorXd& y) const {
@@ -368,7 +344,6 @@ class Implicit final : public Integrator {
   long long solves_ = 0, total_iterations_ = 0;
   ForceResult out_;
   std::vector<ResistancePair> pairs_;
-  std::vector<Resistance> total_;   // lubrication plus dt times the contact stiffness
   std::vector<Mat6, Eigen::aligned_allocator<Mat6>> diag_, inv_;
   // The operator's data, laid out for its loop: per particle the translational and rotational
   // diagonal (mass/dt plus drag), per pair its indices, normal and resistances.
