@@ -120,8 +120,8 @@ class Implicit final : public Integrator {
 
     // Right-hand side and the diagonal blocks.
     b_.setZero(6 * n);
-    diag_.resize(n);
     self_.resize(n);
+    blocks_.assign(n, DiagonalSums{});
     couplings_.resize(pairs_.size());
     for (int i = 0; i < n; ++i) {
       const double a = s.radius[i];
@@ -129,10 +129,6 @@ class Implicit final : public Integrator {
       const double inert = 0.4 * m * a * a;
       const double mt = inertialess_ ? 0.0 : m / dt, mr = inertialess_ ? 0.0 : inert / dt;
       self_[i] = {mt + 6.0 * defaults::pi * a, mr + (rot ? 8.0 * defaults::pi * a * a * a : 1.0)};
-      Mat6& d = diag_[i];
-      d.setZero();
-      d.topLeftCorner<3, 3>().diagonal().setConstant(self_[i][0]);
-      d.bottomRightCorner<3, 3>().diagonal().setConstant(self_[i][1]);
       const Vec3 u_old = s.vel[i] - ForceModel::flow_velocity(sh1, s.pos[i].z(), L);
       const Vec3 w_old = rot ? Vec3(s.spin[i] - w_inf) : Vec3::Zero();
       b_.segment<3>(6 * i) = mt * u_old + out_.force[i];
@@ -153,12 +149,12 @@ class Implicit final : public Integrator {
         b_.segment<3>(6 * p.i + 3) += Ti;
         b_.segment<3>(6 * p.j + 3) += Tj;
       }
-      add_diagonal(p, total, rot);
+      add_diagonal(p, total);
       couplings_[m] = {p.i, p.j, {p.n.x(), p.n.y(), p.n.z()}, total};
     }
-    // Invert the (symmetric positive definite) diagonal blocks once per step.
+    // Assemble and invert the (symmetric positive definite) diagonal blocks once per step.
     inv_.resize(n);
-    for (int i = 0; i < n; ++i) inv_[i] = spd_inverse(diag_[i]);
+    for (int i = 0; i < n; ++i) inv_[i] = spd_inverse(blocks_[i].assemble(self_[i][0], self_[i][1], rot));
 
     solve(ctx);
 
@@ -223,35 +219,28 @@ class Implicit final : public Integrator {
   }
 
  private:
-  // Adds the pair's self blocks (its resistance acting on i's and on j's own motion) to the
-  // diagonal blocks of the preconditioner.
-  void add_diagonal(const ResistancePair& p, const Resistance& res, bool rot) {
+  // The pair's self blocks (its resistance acting on i's and on j's own motion), summed per
+  // particle as the scalars and the symmetric n n^T and vector n they multiply (DiagonalSums).
+  void add_diagonal(const ResistancePair& p, const Resistance& res) {
     const double n[3] = {p.n.x(), p.n.y(), p.n.z()};
-    Mat6& di = diag_[p.i];
-    Mat6& dj = diag_[p.j];
-    // u-u: X^A n n + Y^A (I - n n), the same for i and j.
+    const double nn[6] = {n[0] * n[0], n[1] * n[1], n[2] * n[2], n[0] * n[1], n[0] * n[2], n[1] * n[2]};
+    DiagonalSums& di = blocks_[p.i];
+    DiagonalSums& dj = blocks_[p.j];
     const double dxy = res.xa - res.ya;
-    for (int a = 0; a < 3; ++a)
-      for (int b = 0; b < 3; ++b) {
-        const double v = dxy * n[a] * n[b] + (a == b ? res.ya : 0.0);
-        di(a, b) += v;
-        dj(a, b) += v;
-      }
-    if (!rot) return;
-    // u-w: F_i = ... - Y^B_ii [n]x w_i, so R_{u_i w_i} = Y^B_ii [n]x; for j, R_{u_j w_j} = -Y^B_ji [n]x;
-    // w-u is the transpose. w-w: Y^C_ii (I - n n), Y^C_jj (I - n n).
-    const double cx[3][3] = {{0, -n[2], n[1]}, {n[2], 0, -n[0]}, {-n[1], n[0], 0}};
-    for (int a = 0; a < 3; ++a)
-      for (int b = 0; b < 3; ++b) {
-        const double bi = res.yb_ii * cx[a][b], bj = -res.yb_ji * cx[a][b];
-        di(a, 3 + b) += bi;
-        di(3 + b, a) += bi;
-        dj(a, 3 + b) += bj;
-        dj(3 + b, a) += bj;
-        const double pt = (a == b ? 1.0 : 0.0) - n[a] * n[b];
-        di(3 + a, 3 + b) += res.yc_ii * pt;
-        dj(3 + a, 3 + b) += res.yc_jj * pt;
-      }
+    for (int k = 0; k < 6; ++k) {
+      di.uu[k] += dxy * nn[k];
+      dj.uu[k] += dxy * nn[k];
+      di.ww[k] += res.yc_ii * nn[k];
+      dj.ww[k] += res.yc_jj * nn[k];
+    }
+    di.ya += res.ya;
+    dj.ya += res.ya;
+    di.yc += res.yc_ii;
+    dj.yc += res.yc_jj;
+    for (int k = 0; k < 3; ++k) {
+      di.uw[k] += res.yb_ii * n[k];
+      dj.uw[k] -= res.yb_ji * n[k];
+    }
   }
 
   // y = A x, A = M/dt + drag + R (R x is minus the lubrication and spring force of velocities x):
@@ -344,7 +333,33 @@ class Implicit final : public Integrator {
   long long solves_ = 0, total_iterations_ = 0;
   ForceResult out_;
   std::vector<ResistancePair> pairs_;
-  std::vector<Mat6, Eigen::aligned_allocator<Mat6>> diag_, inv_;
+  // A particle's diagonal block from its pairs: u-u: X^A n n + Y^A (I - n n) summed, i.e.
+  // sum (X^A - Y^A) n n + (sum Y^A) I; u-w: F_i = ... - Y^B_ii [n]x w_i, so R_{u_i w_i} =
+  // [sum Y^B_ii n]x (for j, -Y^B_ji), w-u its transpose; w-w: (sum Y^C) I - sum Y^C n n.
+  // Symmetric parts as (xx, yy, zz, xy, xz, yz).
+  struct DiagonalSums {
+    double uu[6] = {}, ww[6] = {}, uw[3] = {}, ya = 0, yc = 0;
+    Mat6 assemble(double translation, double rotation, bool rot) const {
+      static constexpr int row[6] = {0, 1, 2, 0, 0, 1}, col[6] = {0, 1, 2, 1, 2, 2};
+      Mat6 d = Mat6::Zero();
+      for (int k = 0; k < 6; ++k) {
+        d(row[k], col[k]) = d(col[k], row[k]) = uu[k];
+        d(3 + row[k], 3 + col[k]) = d(3 + col[k], 3 + row[k]) = rot ? -ww[k] : 0.0;
+      }
+      for (int k = 0; k < 3; ++k) {
+        d(k, k) += translation + ya;
+        d(3 + k, 3 + k) += rotation + (rot ? yc : 0.0);
+      }
+      if (rot) {
+        const double cx[3][3] = {{0, -uw[2], uw[1]}, {uw[2], 0, -uw[0]}, {-uw[1], uw[0], 0}};
+        for (int a = 0; a < 3; ++a)
+          for (int b = 0; b < 3; ++b) d(a, 3 + b) = d(3 + b, a) = cx[a][b];
+      }
+      return d;
+    }
+  };
+  std::vector<DiagonalSums> blocks_;
+  std::vector<Mat6, Eigen::aligned_allocator<Mat6>> inv_;
   // The operator's data, laid out for its loop: per particle the translational and rotational
   // diagonal (mass/dt plus drag), per pair its indices, normal and resistances.
   struct Coupling {
