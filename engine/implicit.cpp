@@ -290,8 +290,8 @@ class Implicit final : public Integrator {
     if (guess_.size() != 6 * n) guess_ = Eigen::VectorXd::Zero(6 * n);
     if (previous_.size() != guess_.size()) previous_ = guess_;
     // Warm start from the linear extrapolation of the last two solutions (the non-affine
-    // velocities change smoothly): at 1e-4 it needs half the iterations of the last solution
-    // alone, at 1e-5 about as many as that needed for 1e-4, and it does not lag.
+    // velocities change smoothly): it needs half the iterations of the last solution alone, and
+    // it does not lag.
     extrapolated_ = 2.0 * guess_ - previous_;
     previous_ = guess_;
     guess_.swap(extrapolated_);
@@ -325,9 +325,11 @@ class Implicit final : public Integrator {
   }
 
   bool inertialess_;
-  // Relative residual. With the extrapolated warm start this equals a 1e-9 solve to 1e-4 in
-  // eta* and Z (README "Time step"); a 1e-4 solve from the last solution alone was not converged.
-  static constexpr double tolerance_ = 1e-5;
+  // Relative residual. With the extrapolated warm start a 1e-4 solve equals a 1e-9 solve to
+  // 1.3e-4 in eta* and 6e-4 in Z over 0.4 strain from one state (phi 0.40-0.55, OS and RS;
+  // README "Time step") at 4 iterations per step instead of 9 (1e-5) or 41 (1e-9); a 1e-4 solve
+  // from the last solution alone was not converged (0.1% in eta*, 1.5% in Z).
+  static constexpr double tolerance_ = 1e-4;
   static constexpr int max_iterations_ = 500;
   int iterations_ = 0;
   long long solves_ = 0, total_iterations_ = 0;
