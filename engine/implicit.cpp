@@ -38,41 +38,41 @@ Resistance operator+(const Resistance& a, const Resistance& b) {
 }
 
 // The inverse of a symmetric positive definite 6x6 block by its LDL^T factors (unit lower L):
-// A^-1 = L^-T D^-1 L^-1, six divisions and no square roots, in fixed-size loops (Eigen's generic
-// dynamic-size paths cost more than the whole solve here).
-Mat6 spd_inverse(const Mat6& a) {
-  double l[6][6] = {}, dd[6], dinv[6];
-  for (int j = 0; j < 6; ++j) {
-    double d = a(j, j);
-    for (int k = 0; k < j; ++k) d -= l[j][k] * l[j][k] * dd[k];
+// A^-1 = L^-T D^-1 L^-1, six divisions and no square roots, on plain arrays in loops unrolled at
+// compile time (Eigen's generic dynamic-size paths cost more than the whole solve here; rolled
+// loops twice the time of these).
+#define SHEARFARM_UNROLL _Pragma("GCC unroll 6")
+void spd_inverse(const double (&a)[6][6], Mat6& out) {
+  double l[6][6], dd[6], dinv[6];
+  SHEARFARM_UNROLL for (int j = 0; j < 6; ++j) {
+    double d = a[j][j];
+    SHEARFARM_UNROLL for (int k = 0; k < j; ++k) d -= l[j][k] * l[j][k] * dd[k];
     if (!(d > 0)) throw InstabilityError("implicit solver: a diagonal block is not positive definite");
     dd[j] = d;
     dinv[j] = 1.0 / d;
-    for (int i = j + 1; i < 6; ++i) {
-      double s = a(i, j);
-      for (int k = 0; k < j; ++k) s -= l[i][k] * l[j][k] * dd[k];
+    SHEARFARM_UNROLL for (int i = j + 1; i < 6; ++i) {
+      double s = a[i][j];
+      SHEARFARM_UNROLL for (int k = 0; k < j; ++k) s -= l[i][k] * l[j][k] * dd[k];
       l[i][j] = s * dinv[j];
     }
   }
-  double m[6][6] = {};   // L^-1, unit lower triangular
-  for (int j = 0; j < 6; ++j) {
-    m[j][j] = 1.0;
-    for (int i = j + 1; i < 6; ++i) {
+  double m[6][6];   // L^-1 below its unit diagonal
+  SHEARFARM_UNROLL for (int j = 0; j < 6; ++j)
+    SHEARFARM_UNROLL for (int i = j + 1; i < 6; ++i) {
       double s = 0;
-      for (int k = j; k < i; ++k) s -= l[i][k] * m[k][j];
+      SHEARFARM_UNROLL for (int k = j; k < i; ++k) s -= l[i][k] * (k == j ? 1.0 : m[k][j]);
       m[i][j] = s;
     }
-  }
-  Mat6 out;
-  for (int i = 0; i < 6; ++i)
-    for (int j = 0; j <= i; ++j) {
+  SHEARFARM_UNROLL for (int i = 0; i < 6; ++i)
+    SHEARFARM_UNROLL for (int j = 0; j <= i; ++j) {
       double s = 0;
-      for (int k = i; k < 6; ++k) s += m[k][i] * m[k][j] * dinv[k];
+      SHEARFARM_UNROLL for (int k = i; k < 6; ++k)
+        s += (k == i ? 1.0 : m[k][i]) * (k == j ? 1.0 : m[k][j]) * dinv[k];
       out(i, j) = s;
       out(j, i) = s;
     }
-  return out;
 }
+#undef SHEARFARM_UNROLL
 
 class Implicit final : public Integrator {
  public:
@@ -154,7 +154,11 @@ class Implicit final : public Integrator {
     }
     // Assemble and invert the (symmetric positive definite) diagonal blocks once per step.
     inv_.resize(n);
-    for (int i = 0; i < n; ++i) inv_[i] = spd_inverse(blocks_[i].assemble(self_[i][0], self_[i][1], rot));
+    for (int i = 0; i < n; ++i) {
+      double d[6][6];
+      blocks_[i].assemble(self_[i][0], self_[i][1], rot, d);
+      spd_inverse(d, inv_[i]);
+    }
 
     solve(ctx);
 
@@ -341,23 +345,19 @@ class Implicit final : public Integrator {
   // Symmetric parts as (xx, yy, zz, xy, xz, yz).
   struct DiagonalSums {
     double uu[6] = {}, ww[6] = {}, uw[3] = {}, ya = 0, yc = 0;
-    Mat6 assemble(double translation, double rotation, bool rot) const {
+    void assemble(double translation, double rotation, bool rot, double (&d)[6][6]) const {
       static constexpr int row[6] = {0, 1, 2, 0, 0, 1}, col[6] = {0, 1, 2, 1, 2, 2};
-      Mat6 d = Mat6::Zero();
       for (int k = 0; k < 6; ++k) {
-        d(row[k], col[k]) = d(col[k], row[k]) = uu[k];
-        d(3 + row[k], 3 + col[k]) = d(3 + col[k], 3 + row[k]) = rot ? -ww[k] : 0.0;
+        d[row[k]][col[k]] = d[col[k]][row[k]] = uu[k];
+        d[3 + row[k]][3 + col[k]] = d[3 + col[k]][3 + row[k]] = rot ? -ww[k] : 0.0;
       }
       for (int k = 0; k < 3; ++k) {
-        d(k, k) += translation + ya;
-        d(3 + k, 3 + k) += rotation + (rot ? yc : 0.0);
+        d[k][k] += translation + ya;
+        d[3 + k][3 + k] += rotation + (rot ? yc : 0.0);
       }
-      if (rot) {
-        const double cx[3][3] = {{0, -uw[2], uw[1]}, {uw[2], 0, -uw[0]}, {-uw[1], uw[0], 0}};
-        for (int a = 0; a < 3; ++a)
-          for (int b = 0; b < 3; ++b) d(a, 3 + b) = d(3 + b, a) = cx[a][b];
-      }
-      return d;
+      const double cx[3][3] = {{0, -uw[2], uw[1]}, {uw[2], 0, -uw[0]}, {-uw[1], uw[0], 0}};
+      for (int a = 0; a < 3; ++a)
+        for (int b = 0; b < 3; ++b) d[a][3 + b] = d[3 + b][a] = rot ? cx[a][b] : 0.0;
     }
   };
   std::vector<DiagonalSums> blocks_;
