@@ -144,7 +144,6 @@ void ForceModel::compute_impl(const State& s, const std::vector<Vec3>& u, const 
   // into the record; the integrator advances them with the new velocities.
   const double implicit_dt = mode == ForceMode::contacts_implicit_and_record ? spring_dt : 0.0;
   const double advance_dt = mode == ForceMode::contacts_implicit_and_record ? 0.0 : spring_dt;
-  if (resistance) resistance->clear();
 
   // One-body drag.
   const Vec3 w_inf = flow_spin(shear);
@@ -166,6 +165,10 @@ void ForceModel::compute_impl(const State& s, const std::vector<Vec3>& u, const 
   // single loop over the list in the same order, so that the sums are the same to the bit.
   const Vec3 image_velocity(shear.rate[0] * L, shear.rate[1] * L, 0.0);  // of the upper image: u_j - k_z (g L)
   const auto& pairs = nl.pairs();
+  // The record is written in place over the entries of earlier steps (grown, never shrunk, so
+  // that nothing is allocated or initialised per step); out.recorded says how many are valid.
+  std::size_t nrec = 0;
+  if (resistance && resistance->size() < pairs.size()) resistance->resize(pairs.size());
   auto& springs = nl.springs();
   const Box box = s.box;   // local copies: the force stores below cannot alias them
   const Lubrication lub = lub_;
@@ -326,13 +329,19 @@ void ForceModel::compute_impl(const State& s, const std::vector<Vec3>& u, const 
     if (resistance) {
       for (int k = 0, c = 0; k < nq; ++k) {
         const PairCoefficients& cf = table[b.coef[k]];
-        const Resistance res{b.xa[k], b.ya[k], b.yb_ii[k], b.yb_ji[k], b.yc_ii[k], b.yc_jj[k], b.yc_ij[k]};
-        resistance->push_back({b.i[k], b.j[k], b.kz[k], Vec3(b.nx[k], b.ny[k], b.nz[k]), Vec3(b.rx[k], b.ry[k], b.rz[k]),
-                               res, Resistance{}, -1, b.h[k]});
+        ResistancePair& rec = (*resistance)[nrec++];
+        rec.i = b.i[k];
+        rec.j = b.j[k];
+        rec.k_z = b.kz[k];
+        rec.n = Vec3(b.nx[k], b.ny[k], b.nz[k]);
+        rec.r = Vec3(b.rx[k], b.ry[k], b.rz[k]);
+        rec.res = {b.xa[k], b.ya[k], b.yb_ii[k], b.yb_ji[k], b.yc_ii[k], b.yc_jj[k], b.yc_ij[k]};
+        rec.spring = Resistance{};
+        rec.contact = -1;
+        rec.h = b.h[k];
         if (c < nc && b.contact[c] == k) {
           ++c;
           if (!implicit_springs) continue;   // explicit springs: they advanced in (5)
-          ResistancePair& rec = resistance->back();
           rec.contact = b.m[k];
           rec.spring.xa = implicit_dt * contact.kn;
           if (Friction && !contact.sliding(b.h[k], springs[b.m[k]])) {
@@ -354,6 +363,7 @@ void ForceModel::compute_impl(const State& s, const std::vector<Vec3>& u, const 
     out.torque[cur] = t_cur;
   }
   out.contacts = contacts;
+  out.recorded = nrec;
   const double inv_v = 1.0 / s.box.volume();
   out.stress_lubrication = sl * inv_v;
   out.stress_contact = sc * inv_v;

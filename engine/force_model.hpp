@@ -32,6 +32,7 @@ struct ForceResult {
   Mat3 stress_contact = Mat3::Zero();
   int contacts = 0;
   double drag_power = 0;
+  std::size_t recorded = 0;   // valid entries at the front of the resistance record
 };
 
 namespace detail {

@@ -122,7 +122,8 @@ class Implicit final : public Integrator {
     b_.setZero(6 * n);
     self_.resize(n);
     blocks_.assign(n, DiagonalSums{});
-    couplings_.resize(pairs_.size());
+    const std::size_t npairs = out_.recorded;
+    couplings_.resize(npairs);
     for (int i = 0; i < n; ++i) {
       const double a = s.radius[i];
       const double m = 4.0 / 3.0 * defaults::pi * a * a * a * ctx.density;
@@ -134,7 +135,7 @@ class Implicit final : public Integrator {
       b_.segment<3>(6 * i) = mt * u_old + out_.force[i];
       b_.segment<3>(6 * i + 3) = rot ? Vec3(mr * w_old + out_.torque[i]) : Vec3::Zero();
     }
-    for (std::size_t m = 0; m < pairs_.size(); ++m) {
+    for (std::size_t m = 0; m < npairs; ++m) {
       ResistancePair& p = pairs_[m];
       p.n = (p.r + 0.5 * Vec3(gx * p.r.z(), gy * p.r.z(), 0.0)).normalized();
       const Resistance total = p.res + p.spring;
@@ -175,7 +176,8 @@ class Implicit final : public Integrator {
     const Contact& contact = ctx.forces.contact();
     auto& springs = ctx.neighbours.springs();
     const bool friction = ctx.forces.friction();
-    for (const ResistancePair& p : pairs_) {
+    for (std::size_t m = 0; m < npairs; ++m) {
+      const ResistancePair& p = pairs_[m];
       const Vec3 v = Vec3(guess_.segment<3>(6 * p.i)) - Vec3(guess_.segment<3>(6 * p.j)) +
                      Vec3(-sh1.rate[0] * p.r.z(), -sh1.rate[1] * p.r.z(), 0.0);
       const Vec3 wi = rot ? Vec3(Vec3(guess_.segment<3>(6 * p.i + 3)) + w_inf) : Vec3::Zero();

@@ -284,7 +284,8 @@ TEST_CASE("the pair resistance matrix is symmetric and positive semi-definite (O
         // Rigid translation of the pair: no pair force or torque at all.
         Eigen::Matrix<double, 12, 1> U = Eigen::Matrix<double, 12, 1>::Zero();
         const Vec3 t = random_unit(g);
-        U << t, Vec3::Zero(), t, Vec3::Zero();
+        U.segment<3>(0) = t;   // (not the comma initializer, for which GCC 12 with AVX warns falsely)
+        U.segment<3>(6) = t;
         CHECK((R * U).norm() <= 1e-12 * scale);
       }
     }
