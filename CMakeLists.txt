@@ -6,11 +6,25 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 
 option(SHEARFARM_NATIVE "Tune for this machine's CPU (-march=native, overrides SHEARFARM_ARCH)" OFF)
-# An x86-64 instruction set level for -march, empty for the compiler's default (baseline x86-64).
-# x86-64-v3 (AVX2 and FMA: Haswell, Zen and later) vectorises the pair loop four pairs wide (7%
-# faster at N = 500), but GCC 12 then reports false -Warray-bounds/-Wmaybe-uninitialized in Eigen's
-# AVX code, which SHEARFARM_WERROR turns into errors; hence not the default.
-set(SHEARFARM_ARCH "" CACHE STRING "x86-64 instruction set level for -march (e.g. x86-64-v3), empty for the default")
+# An x86-64 instruction set level for -march. "auto" (the default) takes x86-64-v3 (AVX2 and FMA:
+# Haswell, Zen and later) when the building machine runs it, else the compiler's baseline x86-64;
+# empty forces the baseline (for a cluster whose nodes are older than the machine that builds).
+# AVX2 makes the explicit step about 18% and the implicit one 10-18% faster at N = 500 (README).
+set(SHEARFARM_ARCH "auto" CACHE STRING "x86-64 instruction set level for -march (auto, x86-64-v3, ..., or empty for the baseline)")
+if(SHEARFARM_ARCH STREQUAL "auto")
+  set(SHEARFARM_ARCH_RESOLVED "")
+  if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64" AND NOT CMAKE_CROSSCOMPILING)
+    file(WRITE ${CMAKE_BINARY_DIR}/cpu_level.cpp
+      "int main() { __builtin_cpu_init(); return __builtin_cpu_supports(\"x86-64-v3\") ? 0 : 1; }\n")
+    try_run(_level_run _level_compiled ${CMAKE_BINARY_DIR}/cpu_check ${CMAKE_BINARY_DIR}/cpu_level.cpp)
+    if(_level_compiled AND _level_run EQUAL 0)
+      set(SHEARFARM_ARCH_RESOLVED "x86-64-v3")
+    endif()
+  endif()
+else()
+  set(SHEARFARM_ARCH_RESOLVED "${SHEARFARM_ARCH}")
+endif()
+message(STATUS "shearfarm: instruction set level ${SHEARFARM_ARCH_RESOLVED} (SHEARFARM_ARCH=${SHEARFARM_ARCH})")
 option(SHEARFARM_SANITIZE "Build with address and undefined-behaviour sanitizers" OFF)
 option(SHEARFARM_WERROR "Treat warnings as errors" OFF)
 option(SHEARFARM_TESTS "Build the tests" ON)
@@ -37,8 +51,8 @@ if(SHEARFARM_WERROR)
 endif()
 if(SHEARFARM_NATIVE)
   add_compile_options(-march=native)
-elseif(SHEARFARM_ARCH AND CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
-  add_compile_options(-march=${SHEARFARM_ARCH})
+elseif(SHEARFARM_ARCH_RESOLVED AND CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
+  add_compile_options(-march=${SHEARFARM_ARCH_RESOLVED})
 endif()
 # No fused multiply-adds by contraction: every operation rounds as written, so that the explicit
 # integrator gives the same bits whatever the instruction set (FMA available or not). (Eigen's
@@ -56,7 +70,7 @@ if(NOT SHEARFARM_GIT_COMMIT)
   set(SHEARFARM_GIT_COMMIT "unknown")
 endif()
 string(TOUPPER "${CMAKE_BUILD_TYPE}" _bt)
-set(SHEARFARM_BUILD_FLAGS "${CMAKE_BUILD_TYPE} ${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${_bt}} native=${SHEARFARM_NATIVE} arch=${SHEARFARM_ARCH} sanitize=${SHEARFARM_SANITIZE}")
+set(SHEARFARM_BUILD_FLAGS "${CMAKE_BUILD_TYPE} ${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${_bt}} native=${SHEARFARM_NATIVE} arch=${SHEARFARM_ARCH_RESOLVED} sanitize=${SHEARFARM_SANITIZE}")
 
 add_subdirectory(engine)
 add_subdirectory(sweep)
