@@ -7,9 +7,9 @@ namespace shearfarm {
 namespace {
 
 // Relative cost of a step per integrator (implicit ones solve a linear system every step):
-// bench_step, N = 500, same run: implicit 512 against explicit 72 us/step at phi 0.5, mu 0.5
-// (6.7-8.8 over phi 0.40-0.55, mu 0-0.5); inertialess about 17 with friction, 7-8 without.
-constexpr std::array<double, 3> integrator_factor = {1.0, 7.5, 17.0};   // explicit, implicit, inertialess
+// bench_step, N = 500, same run: implicit 262 against explicit 57 us/step at phi 0.5, mu 0.5
+// (4.4-6.6 over phi 0.40-0.55, mu 0-0.5); inertialess about 11 with friction, 5-6 without.
+constexpr std::array<double, 3> integrator_factor = {1.0, 5.0, 11.0};   // explicit, implicit, inertialess
 
 // Neighbours and contacts per particle grow with the volume fraction; friction adds the
 // tangential-spring bookkeeping.
