@@ -30,6 +30,7 @@ struct ConvergeOptions {
   std::vector<std::string> integrator_factors;       // "implicit=0.25:1:4": that integrator's own factors
   double reference_factor = 0.5;                      // reference: explicit at this multiple
   std::string db;
+  bool reuse_reference = false;                       // take the reference row from db when it has one
 };
 
 struct Row {
@@ -88,9 +89,37 @@ double deviation_sigma(const Estimate& a, const Estimate& ref) {
   return e > 0 ? (a.value - ref.value) / e : unknown;
 }
 
+// The study's reference row from an earlier converge into the same database (explicit at dt,
+// done), if it has one. The explicit integrator gives the same bits for the same scene and
+// start, so its numbers are those a new reference run would give.
+std::optional<Row> stored_reference(Database& db, const std::string& study, double dt) {
+  auto st = db.connection().prepare(
+      "SELECT dt, wall_seconds, strain_per_second, steps, eta_star, eta_star_err, N2, N2_err, Z, Z_err, D_eff, D_eff_err"
+      " FROM convergence WHERE study = ? AND integrator = 'explicit' AND is_reference = 1 AND status = 'done'");
+  st.bind(1, study);
+  while (st.step()) {
+    if (std::abs(st.column_double(0) - dt) > 1e-12 * dt) continue;
+    Row row;
+    row.integrator = "explicit";
+    row.dt = st.column_double(0);
+    row.wall = st.column_double(1);
+    row.strain_per_second = st.column_double(2);
+    row.steps = st.column_int(3);
+    row.r.wall_seconds = row.wall;
+    row.r.steps = row.steps;
+    row.r.eta_star.total = {st.column_double(4), st.column_double(5)};
+    row.r.N2.total = {st.column_double(6), st.column_double(7)};
+    row.r.Z = {st.column_double(8), st.column_double(9)};
+    row.r.D_eff = {st.column_double(10), st.column_double(11)};
+    return row;
+  }
+  return std::nullopt;
+}
+
 void converge(const ConvergeOptions& o) {
   std::optional<Database> db;
   if (!o.db.empty()) db.emplace(o.db);
+  if (o.reuse_reference && !db) throw InputError("--reuse-reference: needs --db, the database that holds the reference");
   for (const auto& proto : o.protocols)
     for (double g0 : o.gamma0) {
       Scene s;
@@ -115,7 +144,10 @@ void converge(const ConvergeOptions& o) {
 
       Scene ex = s;
       ex.integrator = IntegratorKind::explicit_verlet;
-      const Row ref = run_one(s, start, "explicit", o.reference_factor * default_time_step(ex));
+      const double ref_dt = o.reference_factor * default_time_step(ex);
+      std::optional<Row> stored = o.reuse_reference ? stored_reference(*db, study, ref_dt) : std::nullopt;
+      if (o.reuse_reference) std::cout << (stored ? "reference: from the database\n" : "reference: not in the database, running it\n");
+      const Row ref = stored ? *stored : run_one(s, start, "explicit", ref_dt);
       std::vector<Row> rows{ref};
       for (const auto& integ : o.integrators) {
         Scene si = s;
@@ -174,6 +206,9 @@ void register_converge(CLI::App& app) {
                   "Per-integrator dt factors, NAME=F1:F2:... (e.g. implicit=0.25:1:4); others use --dt-factors");
   cmd->add_option("--reference-factor", o->reference_factor, "Reference: explicit at this multiple of its default dt")->capture_default_str();
   cmd->add_option("--db", o->db, "Results database to write the convergence rows into");
+  cmd->add_flag("--reuse-reference", o->reuse_reference,
+                "Take the reference run from --db when an earlier converge stored it for the same scene and dt "
+                "(the explicit integrator is deterministic), to add integrators or time steps to a study");
   cmd->callback([o]() { converge(*o); });
 }
 

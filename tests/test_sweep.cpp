@@ -419,3 +419,43 @@ TEST_CASE("a bad grid stops the sweep before it starts, naming the key and the l
   CHECK_THAT(o.err, Catch::Contains("bad.toml:3") && Catch::Contains("friction"));
   CHECK(!fs::exists(scratch() / "bad.sqlite"));
 }
+
+TEST_CASE("converge stores its study, and adds to it reusing the stored reference", "[converge]") {
+  const fs::path db = scratch() / "converge.sqlite";
+  fs::remove(db);
+  const std::vector<std::string> base = {"converge", "--protocol", "os", "--gamma0", "0.1", "--particles", "50",
+                                         "--preshear-strain", "0.05", "--strain", "0.8", "--integrators", "implicit",
+                                         "--db", db.string()};
+  auto with = [&](std::vector<std::string> extra) {
+    std::vector<std::string> a = base;
+    a.insert(a.end(), extra.begin(), extra.end());
+    return a;
+  };
+  const Outcome first = run(with({"--integrator-factors", "implicit=1", "--reference-factor", "2"}), "converge-first");
+  INFO(first.out << first.err);
+  REQUIRE(first.code == 0);
+  const std::string ref_query = "SELECT dt, wall_seconds, steps, eta_star, eta_star_err, Z FROM convergence WHERE is_reference = 1";
+  const auto ref = dump(db, ref_query);
+  REQUIRE(ref.size() == 1);
+  CHECK(count(db, "SELECT count(*) FROM convergence WHERE integrator = 'implicit' AND status = 'done'") == 1);
+
+  // A second time step: the reference comes from the database, not from a new run (its wall time,
+  // which a new run could not reproduce, is unchanged).
+  const Outcome second = run(with({"--integrator-factors", "implicit=2", "--reference-factor", "2", "--reuse-reference"}),
+                               "converge-second");
+  INFO(second.out << second.err);
+  REQUIRE(second.code == 0);
+  CHECK_THAT(second.out, Catch::Contains("reference: from the database"));
+  CHECK(dump(db, ref_query) == ref);
+  CHECK(count(db, "SELECT count(*) FROM convergence WHERE integrator = 'implicit' AND status = 'done'") == 2);
+
+  // Another reference dt is not in the database: it is run.
+  const Outcome third = run(with({"--integrator-factors", "implicit=2", "--reuse-reference", "--reference-factor", "4"}),
+                            "converge-third");
+  CHECK(third.code == 0);
+  CHECK_THAT(third.out, Catch::Contains("reference: not in the database, running it"));
+
+  const Outcome no_db = run({"converge", "--reuse-reference", "--particles", "50"}, "converge-nodb");
+  CHECK(no_db.code != 0);
+  CHECK_THAT(no_db.err, Catch::Contains("--reuse-reference") && Catch::Contains("--db"));
+}
