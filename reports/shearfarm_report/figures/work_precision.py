@@ -18,9 +18,14 @@ def draw(rows):
     if not usable:
         return Drawing(reason="no converged runs with a reference to compare against")
     studies = sorted({r["study"] for r in usable})
-    fig, axes = style.panel_grid(1, len(studies), 4.6, 3.8)
+    ncols = min(2, len(studies))   # two panels a row (the default study has four scenes)
+    nrows = (len(studies) + ncols - 1) // ncols
+    fig, axes = style.panel_grid(nrows, ncols, 4.6, 3.8)
+    flat = [ax for row in axes for ax in row]
+    for ax in flat[len(studies):]:
+        ax.set_visible(False)
     notes = []
-    for ax, study in zip(axes[0], studies):
+    for ax, study in zip(flat, studies):
         mine = [r for r in usable if r["study"] == study]
         integrators = sorted({r["integrator"] for r in mine})
         zero = 0
