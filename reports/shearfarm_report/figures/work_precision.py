@@ -48,6 +48,10 @@ def draw(rows):
             if ref["wall_seconds"] and ref["wall_seconds"] > 0:   # what the reference cost
                 ax.plot([ref["wall_seconds"]], [floor], marker="*", markersize=10, color="k",
                         linestyle="none", label=f"{ref['integrator']} reference (dt {ref['dt']:g})")
+        elif ref and ref["wall_seconds"] and ref["wall_seconds"] > 0:
+            # too few cycles for a standard error: no floor, but still what the reference cost
+            ax.axvline(ref["wall_seconds"], color="k", linestyle="--", linewidth=0.8,
+                       label=f"{ref['integrator']} reference cost (dt {ref['dt']:g}; no std. error)")
         if zero:
             notes.append(f"{study}: {zero} run(s) equal to the reference (zero deviation) "
                          "not drawn on the log axis.")
