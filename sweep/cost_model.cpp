@@ -21,7 +21,9 @@ double density_factor(const Scene& s) {
 }  // namespace
 
 double CostModel::seconds(const Scene& s, double strain) const {
-  const double steps = strain / (s.shear_rate * s.time_step());   // strain = gdot * t
+  // Strain accumulates at gdot in SS, RS and RRS; in OS at the mean of |gdot0 cos(wt)|, 2/pi of gdot0.
+  const double accumulation = s.protocol == Protocol::oscillatory ? 2.0 / defaults::pi : 1.0;
+  const double steps = strain / (accumulation * s.shear_rate * s.time_step());
   return 1e-6 * us_per_particle_step * s.particles * steps * density_factor(s) *
          integrator_factor[static_cast<int>(s.integrator)];
 }
