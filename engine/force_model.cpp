@@ -332,8 +332,6 @@ void ForceModel::compute_impl(const State& s, const std::vector<Vec3>& u, const 
         ResistancePair& rec = (*resistance)[nrec++];
         rec.i = b.i[k];
         rec.j = b.j[k];
-        rec.k_z = b.kz[k];
-        rec.n = Vec3(b.nx[k], b.ny[k], b.nz[k]);
         rec.r = Vec3(b.rx[k], b.ry[k], b.rz[k]);
         rec.res = {b.xa[k], b.ya[k], b.yb_ii[k], b.yb_ji[k], b.yc_ii[k], b.yc_jj[k], b.yc_ij[k]};
         rec.spring = Resistance{};

@@ -18,8 +18,8 @@ namespace shearfarm {
 // slip in Y^A, Y^B, Y^C), so that an integrator can take the spring forces at the new velocity:
 // F(x^n + dt u) = F(x^n) - dt K u to first order (backward Euler on the springs).
 struct ResistancePair {
-  int i, j, k_z;
-  Vec3 n, r;        // unit normal i -> j and separation r_j - r_i (minimum image)
+  int i, j;
+  Vec3 r;           // separation r_j - r_i (minimum image); the integrator takes its own normal
   Resistance res;   // lubrication
   Resistance spring{};
   int contact = -1; // index of the pair in the neighbour list when in contact, else -1

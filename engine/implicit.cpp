@@ -136,22 +136,22 @@ class Implicit final : public Integrator {
       b_.segment<3>(6 * i + 3) = rot ? Vec3(mr * w_old + out_.torque[i]) : Vec3::Zero();
     }
     for (std::size_t m = 0; m < npairs; ++m) {
-      ResistancePair& p = pairs_[m];
-      p.n = (p.r + 0.5 * Vec3(gx * p.r.z(), gy * p.r.z(), 0.0)).normalized();
+      const ResistancePair& p = pairs_[m];
+      const Vec3 nrm = (p.r + 0.5 * Vec3(gx * p.r.z(), gy * p.r.z(), 0.0)).normalized();
       const Resistance total = p.res + p.spring;
       // Imposed relative motion of the pair: -g r_z in the plane, and the fluid spin.
       const Vec3 c(-sh1.rate[0] * p.r.z(), -sh1.rate[1] * p.r.z(), 0.0);
       Vec3 Fi, Ti = Vec3::Zero(), Tj = Vec3::Zero();
-      if (rot) Lubrication::apply<true>(total, p.n, c, w_inf, w_inf, Fi, Ti, Tj);
-      else Lubrication::apply<false>(total, p.n, c, w_inf, w_inf, Fi, Ti, Tj);
+      if (rot) Lubrication::apply<true>(total, nrm, c, w_inf, w_inf, Fi, Ti, Tj);
+      else Lubrication::apply<false>(total, nrm, c, w_inf, w_inf, Fi, Ti, Tj);
       b_.segment<3>(6 * p.i) += Fi;
       b_.segment<3>(6 * p.j) -= Fi;
       if (rot) {
         b_.segment<3>(6 * p.i + 3) += Ti;
         b_.segment<3>(6 * p.j + 3) += Tj;
       }
-      add_diagonal(p, total);
-      couplings_[m] = {p.i, p.j, {p.n.x(), p.n.y(), p.n.z()}, total};
+      couplings_[m] = {p.i, p.j, {nrm.x(), nrm.y(), nrm.z()}, total};
+      add_diagonal(couplings_[m]);
     }
     // Assemble and invert the (symmetric positive definite) diagonal blocks once per step.
     inv_.resize(n);
@@ -178,21 +178,22 @@ class Implicit final : public Integrator {
     const bool friction = ctx.forces.friction();
     for (std::size_t m = 0; m < npairs; ++m) {
       const ResistancePair& p = pairs_[m];
+      const Vec3 nrm(couplings_[m].n[0], couplings_[m].n[1], couplings_[m].n[2]);   // the mid-step normal
       const Vec3 v = Vec3(guess_.segment<3>(6 * p.i)) - Vec3(guess_.segment<3>(6 * p.j)) +
                      Vec3(-sh1.rate[0] * p.r.z(), -sh1.rate[1] * p.r.z(), 0.0);
       const Vec3 wi = rot ? Vec3(Vec3(guess_.segment<3>(6 * p.i + 3)) + w_inf) : Vec3::Zero();
       const Vec3 wj = rot ? Vec3(Vec3(guess_.segment<3>(6 * p.j + 3)) + w_inf) : Vec3::Zero();
       Vec3 Fi, Ti, Tj;
-      if (rot) Lubrication::apply<true>(p.res, p.n, v, wi, wj, Fi, Ti, Tj);
-      else Lubrication::apply<false>(p.res, p.n, v, wi, wj, Fi, Ti, Tj);
+      if (rot) Lubrication::apply<true>(p.res, nrm, v, wi, wj, Fi, Ti, Tj);
+      else Lubrication::apply<false>(p.res, nrm, v, wi, wj, Fi, Ti, Tj);
       sl.noalias() += Fi * p.r.transpose();
       if (p.contact < 0) continue;
-      if (rot) Lubrication::apply<true>(p.spring, p.n, v, wi, wj, Fi, Ti, Tj);
-      else Lubrication::apply<false>(p.spring, p.n, v, wi, wj, Fi, Ti, Tj);
+      if (rot) Lubrication::apply<true>(p.spring, nrm, v, wi, wj, Fi, Ti, Tj);
+      else Lubrication::apply<false>(p.spring, nrm, v, wi, wj, Fi, Ti, Tj);
       sc.noalias() += Fi * p.r.transpose();
       if (friction) {
-        const Vec3 slip = v + (s.radius[p.i] * wi + s.radius[p.j] * wj).cross(p.n);
-        contact.tangential_force(p.n, p.h, slip, dt, springs[p.contact]);
+        const Vec3 slip = v + (s.radius[p.i] * wi + s.radius[p.j] * wj).cross(nrm);
+        contact.tangential_force(nrm, p.h, slip, dt, springs[p.contact]);
       }
     }
     const double inv_v = 1.0 / s.box.volume();
@@ -225,13 +226,21 @@ class Implicit final : public Integrator {
   }
 
  private:
+  // A pair as the operator sees it: its particles, mid-step normal and total resistance.
+  struct Coupling {
+    int i, j;
+    double n[3];
+    Resistance r;
+  };
+
   // The pair's self blocks (its resistance acting on i's and on j's own motion), summed per
   // particle as the scalars and the symmetric n n^T and vector n they multiply (DiagonalSums).
-  void add_diagonal(const ResistancePair& p, const Resistance& res) {
-    const double n[3] = {p.n.x(), p.n.y(), p.n.z()};
+  void add_diagonal(const Coupling& c) {
+    const double* n = c.n;
+    const Resistance& res = c.r;
     const double nn[6] = {n[0] * n[0], n[1] * n[1], n[2] * n[2], n[0] * n[1], n[0] * n[2], n[1] * n[2]};
-    DiagonalSums& di = blocks_[p.i];
-    DiagonalSums& dj = blocks_[p.j];
+    DiagonalSums& di = blocks_[c.i];
+    DiagonalSums& dj = blocks_[c.j];
     const double dxy = res.xa - res.ya;
     for (int k = 0; k < 6; ++k) {
       di.uu[k] += dxy * nn[k];
@@ -365,12 +374,7 @@ class Implicit final : public Integrator {
   std::vector<DiagonalSums> blocks_;
   std::vector<Mat6, Eigen::aligned_allocator<Mat6>> inv_;
   // The operator's data, laid out for its loop: per particle the translational and rotational
-  // diagonal (mass/dt plus drag), per pair its indices, normal and resistances.
-  struct Coupling {
-    int i, j;
-    double n[3];
-    Resistance r;
-  };
+  // diagonal (mass/dt plus drag), per pair (Coupling) its indices, mid-step normal and resistances.
   std::vector<std::array<double, 2>> self_;
   std::vector<Coupling> couplings_;
   Eigen::VectorXd guess_, previous_, extrapolated_, b_, r_, z_, p_, ax_;
