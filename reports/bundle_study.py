@@ -18,11 +18,10 @@ def literal(v):
 
 def main(db, out, provenance):
     con = sqlite3.connect(db)
-    schema = con.execute("SELECT sql FROM sqlite_master WHERE type = 'table' AND name = 'convergence'").fetchone()
-    if not schema:
+    if not con.execute("SELECT 1 FROM sqlite_master WHERE type = 'table' AND name = 'convergence'").fetchone():
         sys.exit(f"{db}: no convergence table")
+    # Rows only: the report creates the table from schema/*.sql.
     lines = [f"-- {line}" for line in provenance.splitlines()]
-    lines.append(schema[0] + ";")
     cols = [r[1] for r in con.execute("PRAGMA table_info(convergence)")]
     for row in con.execute(f"SELECT {', '.join(cols)} FROM convergence ORDER BY study, integrator, dt"):
         values = ", ".join(literal(v) for v in row)

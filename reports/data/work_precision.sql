@@ -10,19 +10,6 @@
 --   the explicit integrator gave the same bits before and after). RS at gamma0 1 has 6 cycles of
 --   2 pi strain, fewer than the 8 a standard error needs: its rows carry no error.
 -- Written by reports/bundle_study.py.
-CREATE TABLE convergence (
-  study TEXT NOT NULL,                  -- scene label, e.g. 'os phi=0.55 mu=0.5 gamma0=1'
-  integrator TEXT NOT NULL,
-  dt REAL NOT NULL,
-  is_reference INTEGER NOT NULL DEFAULT 0,
-  wall_seconds REAL NOT NULL,
-  strain_per_second REAL NOT NULL,
-  steps INTEGER NOT NULL,
-  eta_star REAL, eta_star_err REAL, N2 REAL, N2_err REAL, Z REAL, Z_err REAL, D_eff REAL, D_eff_err REAL,
-  status TEXT NOT NULL DEFAULT 'done',
-  error TEXT,
-  PRIMARY KEY (study, integrator, dt)
-);
 INSERT INTO convergence (study, integrator, dt, is_reference, wall_seconds, strain_per_second, steps, eta_star, eta_star_err, N2, N2_err, Z, Z_err, D_eff, D_eff_err, status, error) VALUES ('os phi=0.55 mu=0.5 gamma0=0.1 N=500 strain=6', 'explicit', 0.00019999999999999998, 1, 268.690239458, 0.022330546923115466, 4712400, 21.05181012344176, 0.006905887958544339, -0.9811273867431781, 0.0064105681107226725, 0.2121950912490677, 0.010309201338793261, 6.996014584224024e-05, 4.219125853535474e-06, 'done', NULL);
 INSERT INTO convergence (study, integrator, dt, is_reference, wall_seconds, strain_per_second, steps, eta_star, eta_star_err, N2, N2_err, Z, Z_err, D_eff, D_eff_err, status, error) VALUES ('os phi=0.55 mu=0.5 gamma0=0.1 N=500 strain=6', 'implicit', 0.00942477796076938, 0, 27.040231936, 0.22189158784588317, 100005, 21.08082391105744, 0.0124694643296457, -0.9799269803910335, 0.006329048856021357, 0.21255657217140866, 0.009922528070341004, 6.996064781355277e-05, 4.212663947153606e-06, 'done', NULL);
 INSERT INTO convergence (study, integrator, dt, is_reference, wall_seconds, strain_per_second, steps, eta_star, eta_star_err, N2, N2_err, Z, Z_err, D_eff, D_eff_err, status, error) VALUES ('os phi=0.55 mu=0.5 gamma0=0.1 N=500 strain=6', 'implicit', 0.01884955592153876, 0, 16.702211246, 0.35923387099040166, 50010, 21.11691279210574, 0.021337613912760907, -0.9783204019091608, 0.006250759187194253, 0.21431585682862242, 0.009382087592784083, 7.013936035168918e-05, 4.207761952811101e-06, 'done', NULL);

@@ -23,14 +23,18 @@ SECTIONS = (  # (heading, quantities tabled in it)
 
 
 # The integrator study at the default scenes (`shearfarm converge`, see the README "Time step"),
-# as measured for this version: shown when the database holds no study of its own.
+# as measured for this version: shown when the database holds no study of its own. The file
+# holds the rows only; their table comes from the project's schema.
 BUNDLED_STUDY = pathlib.Path(__file__).resolve().parent.parent / "data" / "work_precision.sql"
+SCHEMA_DIR = pathlib.Path(__file__).resolve().parent.parent.parent / "schema"
 
 
 def bundled_study_rows():
     con = sqlite3.connect(":memory:")
     con.row_factory = sqlite3.Row
     try:
+        for migration in sorted(SCHEMA_DIR.glob("*.sql")):
+            con.executescript(migration.read_text())
         con.executescript(BUNDLED_STUDY.read_text())
         return run_query(con, "work_precision")
     finally:
