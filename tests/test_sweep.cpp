@@ -394,6 +394,50 @@ max_dt_halvings = 1
   CHECK(count(db, "SELECT attempts FROM runs WHERE status = 'failed'") == 4);
 }
 
+TEST_CASE("a run that goes unstable after a checkpoint is retried from that checkpoint with a halved dt",
+          "[sweep][failure]") {
+  // Soft springs (kn = 10) under steady shear: the stress builds until one pair overlaps by more
+  // than a tenth of its radius, at strain 2.65 for this seed, after the checkpoints at the ends of
+  // cycles 1 and 2 (one strain unit each). The overlap is set by the stress, not by dt, so the
+  // retry from cycle 2 at dt/2 meets it again and the run fails after its one allowed halving.
+  const fs::path grid = scratch() / "late.toml";
+  write_file(grid, R"(
+[scene]
+particles = 50
+phi = 0.5
+mu = 0.5
+stokes = 1
+kn = 10
+seed = 2
+integrator = "explicit"
+dt = 0.01
+preshear_strain = 0
+strain = 4
+protocol = "ss"
+[sweep]
+checkpoint_cycles = 1
+max_dt_halvings = 1
+)");
+  const fs::path db = scratch() / "late.sqlite";
+  const Outcome o = run(sweep_args(grid, db), "late");
+  INFO(o.out << o.err);
+  CHECK(o.code == 3);
+  const std::string log = read_file(db.string() + ".log");
+  INFO(log);
+  CHECK_THAT(log, Catch::Contains("retrying from its last checkpoint with dt = 0.005 (halving 1 of 1)") &&
+                      Catch::Contains("resumed from its checkpoint at cycle 2 (dt = 0.005)"));
+  const auto failed = dump(db, "SELECT status, dt_halvings, attempts, dt, error FROM runs");
+  REQUIRE(failed.size() == 1);
+  CHECK_THAT(failed[0], Catch::Contains("status=failed dt_halvings=1 attempts=2 dt=0.005000") &&
+                            Catch::Contains("overlap") && Catch::Contains("(after 1 dt halvings)"));
+  // The second attempt went on from strain 2 (step 20000) at dt/2 and met the overlap near
+  // strain 2.65 again: about 20000 + 2 x 6476 steps. From scratch at dt/2 it would have taken
+  // about 53000, from the checkpoint at the old dt about 26476.
+  const long long steps = count(db, "SELECT steps FROM runs");
+  CHECK(steps > 30000);
+  CHECK(steps < 40000);
+}
+
 TEST_CASE("a database from a newer shearfarm is refused by sweep and status", "[sweep][schema]") {
   const fs::path db = scratch() / "future.sqlite";
   {
