@@ -221,17 +221,21 @@ void ForceModel::compute_impl(const State& s, const std::vector<Vec3>& u, const 
     // (2) Geometry and logarithms.
     block_geometry(b, nq, lub.h_in);
 
-    // (3) Resistances, relative velocities and spins; the contacts are listed.
+    // (3) Resistances (when lubrication is applied here), relative velocities and spins; the
+    // contacts are listed.
+    if (apply_lub)
+      for (int k = 0; k < nq; ++k) {
+        const Resistance res = Lubrication::resistance_at(table[b.coef[k]], b.xi[k], b.lg[k]);
+        b.xa[k] = res.xa;
+        b.ya[k] = res.ya;
+        b.yb_ii[k] = res.yb_ii;
+        b.yb_ji[k] = res.yb_ji;
+        b.yc_ii[k] = res.yc_ii;
+        b.yc_jj[k] = res.yc_jj;
+        b.yc_ij[k] = res.yc_ij;
+      }
     int nc = 0;
     for (int k = 0; k < nq; ++k) {
-      const Resistance res = Lubrication::resistance_at(table[b.coef[k]], b.xi[k], b.lg[k]);
-      b.xa[k] = res.xa;
-      b.ya[k] = res.ya;
-      b.yb_ii[k] = res.yb_ii;
-      b.yb_ji[k] = res.yb_ji;
-      b.yc_ii[k] = res.yc_ii;
-      b.yc_jj[k] = res.yc_jj;
-      b.yc_ij[k] = res.yc_ij;
       const int i = b.i[k], j = b.j[k];
       const Vec3 v = u[i] - u[j] + static_cast<double>(b.kz[k]) * image_velocity;
       b.vx[k] = v.x();
@@ -323,7 +327,7 @@ void ForceModel::compute_impl(const State& s, const std::vector<Vec3>& u, const 
       }
     }
 
-    // (7) The resistance record: lubrication of each pair and, in contact with implicit springs,
+    // (7) The record of the lubricating pairs: their separations and, in contact with implicit springs,
     // spring_dt times the stiffness of its springs (a sticking tangential spring: F_t = -kt xi(n+1),
     // xi(n+1) = xi(n) + dt slip(u), slip = v_t + (a_i w_i + a_j w_j) x n).
     if (resistance) {
@@ -333,7 +337,6 @@ void ForceModel::compute_impl(const State& s, const std::vector<Vec3>& u, const 
         rec.i = b.i[k];
         rec.j = b.j[k];
         rec.r = Vec3(b.rx[k], b.ry[k], b.rz[k]);
-        rec.res = {b.xa[k], b.ya[k], b.yb_ii[k], b.yb_ji[k], b.yc_ii[k], b.yc_jj[k], b.yc_ij[k]};
         rec.spring = Resistance{};
         rec.contact = -1;
         rec.h = b.h[k];

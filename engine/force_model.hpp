@@ -12,15 +12,15 @@
 
 namespace shearfarm {
 
-// The velocity-linear (resistance) part of one lubricating pair, handed to implicit integrators.
-// For a pair in contact, `spring` holds spring_dt times the stiffness of its contact springs in
-// the same resistance form (normal kn in X^A; a sticking tangential spring kt on the contact-point
-// slip in Y^A, Y^B, Y^C), so that an integrator can take the spring forces at the new velocity:
-// F(x^n + dt u) = F(x^n) - dt K u to first order (backward Euler on the springs).
+// A lubricating pair handed to implicit integrators, which take its lubrication resistances at
+// their own (mid-step) configuration of it. For a pair in contact, `spring` holds spring_dt times
+// the stiffness of its contact springs in the resistance form (normal kn in X^A; a sticking
+// tangential spring kt on the contact-point slip in Y^A, Y^B, Y^C), so that an integrator can take
+// the spring forces at the new velocity: F(x^n + dt u) = F(x^n) - dt K u to first order (backward
+// Euler on the springs).
 struct ResistancePair {
   int i, j;
-  Vec3 r;           // separation r_j - r_i (minimum image); the integrator takes its own normal
-  Resistance res;   // lubrication
+  Vec3 r;           // separation r_j - r_i (minimum image) at x^n
   Resistance spring{};
   int contact = -1; // index of the pair in the neighbour list when in contact, else -1
   double h = 0;     // gap
@@ -62,8 +62,8 @@ struct PairBlock {
 
 enum class ForceMode {
   all,                 // drag + lubrication + contacts, all applied (explicit integration)
-  contacts_and_record, // contacts applied (springs advance by spring_dt); drag left out; lubrication
-                       // recorded in `resistance`
+  contacts_and_record, // contacts applied (springs advance by spring_dt); drag and lubrication left
+                       // out; the lubricating pairs recorded in `resistance`
   contacts_implicit_and_record  // as contacts_and_record, but the springs stay frozen and spring_dt times
                                 // their stiffness is recorded too (the integrator advances them)
 };

@@ -1,9 +1,14 @@
 // Implicit hydrodynamics: drag and the full pairwise lubrication resistance are taken at the
-// new velocity (DESIGN.md §1; the velocity-linear part comes from ForceModel as ResistancePair
+// new velocity (DESIGN.md §1; the lubricating pairs come from ForceModel as ResistancePair
 // records). In non-affine variables u~ = u - U_inf(x), w~ = w - W_inf:
-//   (M/dt + R_drag + R_lub(x^n) + dt K(x^n)) U~(n+1) = M/dt U~old + F_c(x^n) + F_imposed(x^n)
+//   (M/dt + R_drag + R_lub(x^m) + dt K(x^n)) U~(n+1) = M/dt U~old + F_c(x^n) + F_imposed(x^m)
 // where F_imposed is the lubrication (and spring) force of the imposed relative motion
-// (-g r_z, W_inf) and U~old = U(n) - U_inf(x^n, t^{n+1}).
+// (-g r_z, W_inf) and U~old = U(n) - U_inf(x^n, t^{n+1}). The lubrication is taken at the mid-step
+// configuration x^m of each pair (mid_step_resistances): its separation at x^n plus half the
+// step's affine increment and half its non-affine motion at the warm-start velocity, the midpoint
+// rule for the configuration. At x^n instead, the gaps and normals lag the motion by half a step,
+// an O(dt) error: eta* +0.13% and Z -3% (phi 0.40) at the default dt in the same-state study
+// (README "Time step"), which the mid-step configuration reduces to -0.1% and +0.2%.
 // Contacts: with inertia (`implicit`) the springs are explicit (K = 0; tangential springs advance
 // with the slip of the current velocities). Taking them implicitly too was tried: backward Euler
 // damps the contact oscillations (omega dt = 0.35-0.65 at the default dt) and that numerical
@@ -111,11 +116,10 @@ class Implicit final : public Integrator {
     ctx.forces.compute(s, s.vel, s.spin, sh1, ctx.neighbours, dt,
                        inertialess_ ? ForceMode::contacts_implicit_and_record : ForceMode::contacts_and_record, out_,
                        &pairs_, ctx.step);
-    // The resistance acts along the normal of the pair's mid-step (affine) separation: the solve
-    // cancels the imposed approach along that normal, so that a pair rotating in the shear keeps
-    // its gap to second order. With the normal at x^n every step moves rotating near-contact pairs
-    // apart by O(dgamma^2) and Z comes out low (5% at phi = 0.40 at dt 0.0094; 2% with the mid-step
-    // normal, README "Time step").
+    // The resistance acts along the normal of the pair's mid-step separation: the solve cancels
+    // the imposed approach along that normal, so that a pair rotating in the shear keeps its gap to
+    // second order. With the normal at x^n every step moves rotating near-contact pairs apart by
+    // O(dgamma^2) and Z comes out low (5% at phi = 0.40 at dt 0.0094). Its gap is the mid-step gap.
     const double gx = sh1.strain[0] - sh0.strain[0], gy = sh1.strain[1] - sh0.strain[1];
 
     // Right-hand side and the diagonal blocks.
@@ -135,10 +139,12 @@ class Implicit final : public Integrator {
       b_.segment<3>(6 * i) = mt * u_old + out_.force[i];
       b_.segment<3>(6 * i + 3) = rot ? Vec3(mr * w_old + out_.torque[i]) : Vec3::Zero();
     }
+    warm_start(n);
+    mid_step_resistances(ctx, gx, gy, npairs);
     for (std::size_t m = 0; m < npairs; ++m) {
       const ResistancePair& p = pairs_[m];
-      const Vec3 nrm = (p.r + 0.5 * Vec3(gx * p.r.z(), gy * p.r.z(), 0.0)).normalized();
-      const Resistance total = p.res + p.spring;
+      const Vec3 nrm(mid_.nx[m], mid_.ny[m], mid_.nz[m]);
+      const Resistance total = mid_.resistance(m) + p.spring;
       // Imposed relative motion of the pair: -g r_z in the plane, and the fluid spin.
       const Vec3 c(-sh1.rate[0] * p.r.z(), -sh1.rate[1] * p.r.z(), 0.0);
       Vec3 Fi, Ti = Vec3::Zero(), Tj = Vec3::Zero();
@@ -181,11 +187,12 @@ class Implicit final : public Integrator {
       const Vec3 nrm(couplings_[m].n[0], couplings_[m].n[1], couplings_[m].n[2]);   // the mid-step normal
       const Vec3 v = Vec3(guess_.segment<3>(6 * p.i)) - Vec3(guess_.segment<3>(6 * p.j)) +
                      Vec3(-sh1.rate[0] * p.r.z(), -sh1.rate[1] * p.r.z(), 0.0);
+      const Resistance res = mid_.resistance(m);
       const Vec3 wi = rot ? Vec3(Vec3(guess_.segment<3>(6 * p.i + 3)) + w_inf) : Vec3::Zero();
       const Vec3 wj = rot ? Vec3(Vec3(guess_.segment<3>(6 * p.j + 3)) + w_inf) : Vec3::Zero();
       Vec3 Fi, Ti, Tj;
-      if (rot) Lubrication::apply<true>(p.res, nrm, v, wi, wj, Fi, Ti, Tj);
-      else Lubrication::apply<false>(p.res, nrm, v, wi, wj, Fi, Ti, Tj);
+      if (rot) Lubrication::apply<true>(res, nrm, v, wi, wj, Fi, Ti, Tj);
+      else Lubrication::apply<false>(res, nrm, v, wi, wj, Fi, Ti, Tj);
       sl.noalias() += Fi * p.r.transpose();
       if (p.contact < 0) continue;
       if (rot) Lubrication::apply<true>(p.spring, nrm, v, wi, wj, Fi, Ti, Tj);
@@ -232,6 +239,81 @@ class Implicit final : public Integrator {
     double n[3];
     Resistance r;
   };
+
+  // The configuration the step's resistances act on: each recorded pair at its mid-step
+  // separation, the separation at x^n plus half the step's affine increment of it and half the
+  // step's non-affine relative motion, estimated from the warm start (the extrapolated new
+  // velocities). Gap, normal and lubrication resistances follow from it, as in ForceModel.
+  struct MidStep {
+    std::vector<double> x, y, z, sum, two_over_sum, xa_inv, xa_log, ya_log, cyb_ii, cyb_ji, cyc_ii, cyc_jj, cyc_ij;
+    std::vector<double> nx, ny, nz, xa, ya, yb_ii, yb_ji, yc_ii, yc_jj, yc_ij;
+    void resize(std::size_t n) {
+      for (auto* v : {&x, &y, &z, &sum, &two_over_sum, &xa_inv, &xa_log, &ya_log, &cyb_ii, &cyb_ji, &cyc_ii, &cyc_jj,
+                      &cyc_ij, &nx, &ny, &nz, &xa, &ya, &yb_ii, &yb_ji, &yc_ii, &yc_jj, &yc_ij})
+        if (v->size() < n) v->resize(n);
+    }
+    Resistance resistance(std::size_t m) const { return {xa[m], ya[m], yb_ii[m], yb_ji[m], yc_ii[m], yc_jj[m], yc_ij[m]}; }
+  };
+  void mid_step_resistances(const StepContext& ctx, double gx, double gy, std::size_t npairs) {
+    mid_.resize(npairs);
+    const double half_dt = 0.5 * ctx.dt;
+    const Eigen::VectorXd& u = guess_;   // the warm start
+    for (std::size_t m = 0; m < npairs; ++m) {
+      const ResistancePair& p = pairs_[m];
+      const double* ui = u.data() + 6 * p.i;
+      const double* uj = u.data() + 6 * p.j;
+      mid_.x[m] = p.r.x() + 0.5 * gx * p.r.z() + half_dt * (uj[0] - ui[0]);
+      mid_.y[m] = p.r.y() + 0.5 * gy * p.r.z() + half_dt * (uj[1] - ui[1]);
+      mid_.z[m] = p.r.z() + half_dt * (uj[2] - ui[2]);
+      const PairCoefficients& c = ctx.forces.coefficients(p.i, p.j);
+      mid_.sum[m] = c.sum;
+      mid_.two_over_sum[m] = c.two_over_sum;
+      mid_.xa_inv[m] = c.xa_inv;
+      mid_.xa_log[m] = c.xa_log;
+      mid_.ya_log[m] = c.ya_log;
+      mid_.cyb_ii[m] = c.yb_ii;
+      mid_.cyb_ji[m] = c.yb_ji;
+      mid_.cyc_ii[m] = c.yc_ii;
+      mid_.cyc_jj[m] = c.yc_jj;
+      mid_.cyc_ij[m] = c.yc_ij;
+    }
+    const double h_in = ctx.forces.lubrication().h_in;
+    MidStep& q = mid_;
+    const double *x = q.x.data(), *y = q.y.data(), *z = q.z.data(), *sum = q.sum.data(), *tos = q.two_over_sum.data();
+    const double *xa_inv = q.xa_inv.data(), *xa_log = q.xa_log.data(), *ya_log = q.ya_log.data();
+    const double *cyb_ii = q.cyb_ii.data(), *cyb_ji = q.cyb_ji.data(), *cyc_ii = q.cyc_ii.data(), *cyc_jj = q.cyc_jj.data(),
+                 *cyc_ij = q.cyc_ij.data();
+    double *nx = q.nx.data(), *ny = q.ny.data(), *nz = q.nz.data(), *xa = q.xa.data(), *ya = q.ya.data();
+    double *yb_ii = q.yb_ii.data(), *yb_ji = q.yb_ji.data(), *yc_ii = q.yc_ii.data(), *yc_jj = q.yc_jj.data(),
+           *yc_ij = q.yc_ij.data();
+#pragma GCC ivdep
+    for (std::size_t m = 0; m < npairs; ++m) {
+      const double d = std::sqrt((x[m] * x[m] + y[m] * y[m]) + z[m] * z[m]);
+      nx[m] = x[m] / d;
+      ny[m] = y[m] / d;
+      nz[m] = z[m] / d;
+      const double xi = tos[m] * std::max(d - sum[m], h_in);
+      const double lg = -log_positive(xi);
+      xa[m] = xa_inv[m] / xi + xa_log[m] * lg;
+      ya[m] = ya_log[m] * lg;
+      yb_ii[m] = cyb_ii[m] * lg;
+      yb_ji[m] = cyb_ji[m] * lg;
+      yc_ii[m] = cyc_ii[m] * lg;
+      yc_jj[m] = cyc_jj[m] * lg;
+      yc_ij[m] = cyc_ij[m] * lg;
+    }
+  }
+  // The warm start of the solve, from the linear extrapolation of the last two solutions (the
+  // non-affine velocities change smoothly): it needs half the iterations of the last solution
+  // alone, and it does not lag. guess_ holds it, previous_ the last solution.
+  void warm_start(int n) {
+    if (guess_.size() != 6 * n) guess_ = Eigen::VectorXd::Zero(6 * n);
+    if (previous_.size() != guess_.size()) previous_ = guess_;
+    extrapolated_ = 2.0 * guess_ - previous_;
+    previous_ = guess_;
+    guess_.swap(extrapolated_);
+  }
+  MidStep mid_;
 
   // The pair's self blocks (its resistance acting on i's and on j's own motion), summed per
   // particle as the scalars and the symmetric n n^T and vector n they multiply (DiagonalSums).
@@ -300,16 +382,8 @@ class Implicit final : public Integrator {
     for (std::size_t i = 0; i < inv_.size(); ++i) z.segment<6>(6 * i) = inv_[i] * r.segment<6>(6 * i);
   }
 
+  // Conjugate gradients from the warm start in guess_ (warm_start), which it leaves the solution.
   void solve(const StepContext& ctx) {
-    const int n = ctx.state.size();
-    if (guess_.size() != 6 * n) guess_ = Eigen::VectorXd::Zero(6 * n);
-    if (previous_.size() != guess_.size()) previous_ = guess_;
-    // Warm start from the linear extrapolation of the last two solutions (the non-affine
-    // velocities change smoothly): it needs half the iterations of the last solution alone, and
-    // it does not lag.
-    extrapolated_ = 2.0 * guess_ - previous_;
-    previous_ = guess_;
-    guess_.swap(extrapolated_);
     Eigen::VectorXd& x = guess_;
     apply_operator(ctx.forces.rotation(), x, ax_);
     r_ = b_ - ax_;
