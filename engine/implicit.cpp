@@ -204,7 +204,7 @@ class Implicit final : public Integrator {
       }
     }
     const double inv_v = 1.0 / s.box.volume();
-    const StepStress stress{sl * inv_v, out_.stress_contact + sc * inv_v, out_.contacts};
+    const StepStress stress{sl * inv_v, out_.stress_contact + sc * inv_v, out_.contacts, 0.5 * dt};
 
     move_particles(ctx, dx_, sh0, sh1, t1, kz_);
     for (int i = 0; i < n; ++i) {

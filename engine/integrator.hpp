@@ -20,12 +20,16 @@ struct StepContext {
   double density;
 };
 
-// The stress of the state reached by a step (lubrication pairs and contacts; the imposed
-// 2(1 + 2.5 phi) E_inf part is added by the caller).
+// The stress of a step (lubrication pairs and contacts; the imposed 2(1 + 2.5 phi) E_inf part is
+// added by the caller), and the time it stands for, `lag` before the end of the step: 0 for the
+// stress of the state reached (explicit: the force at t1 stands for [t1 - dt/2, t1 + dt/2]), dt/2
+// for the stress of the velocities that hold over the step (implicit). The caller takes the flow
+// direction, phase and rate of that time (in rotary shear the flow turns by omega dt per step).
 struct StepStress {
   Mat3 lubrication = Mat3::Zero();
   Mat3 contact = Mat3::Zero();
   int contacts = 0;
+  double lag = 0;
 };
 
 class Integrator {

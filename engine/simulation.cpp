@@ -138,7 +138,7 @@ struct Simulation::Impl {
     ++steps;
     ++phase_step;
     if (preshear) return;
-    const ShearState sh = protocol->at(state.time);
+    const ShearState sh = protocol->at(state.time - st.lag);
     const Mat3 hydro = st.lubrication + imposed_stress(sh, scene.phi);
     const double z = 2.0 * st.contacts / state.size();
     acc.add(hydro, st.contact, sh, z, dt);
