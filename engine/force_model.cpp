@@ -9,7 +9,7 @@ namespace shearfarm {
 ForceModel::ForceModel(const Scene& scene, const State& state)
     : lub_{scene.h_in, scene.h_out},
       contact_{scene.kn, scene.kt, scene.mu},
-      friction_(scene.mu > 0.0 && scene.kt > 0.0),
+      friction_(scene.frictional()),
       rotation_(scene.rotation),
       max_overlap_fraction_(defaults::max_overlap_fraction) {
   // Species = distinct radii; the pair coefficients are tabulated once per species pair.
@@ -144,6 +144,7 @@ void ForceModel::compute_impl(const State& s, const std::vector<Vec3>& u, const 
   // into the record; the integrator advances them with the new velocities.
   const double implicit_dt = mode == ForceMode::contacts_implicit_and_record ? spring_dt : 0.0;
   const double advance_dt = mode == ForceMode::contacts_implicit_and_record ? 0.0 : spring_dt;
+  const bool midpoint_t = mode == ForceMode::contacts_midpoint_and_record;
 
   // One-body drag.
   const Vec3 w_inf = flow_spin(shear);
@@ -280,7 +281,23 @@ void ForceModel::compute_impl(const State& s, const std::vector<Vec3>& u, const 
       if constexpr (Friction) {
         Vec3 slip(b.vx[k], b.vy[k], b.vz[k]);
         if constexpr (Rotation) slip += (cf.a_i * w[b.i[k]] + cf.a_j * w[b.j[k]]).cross(nrm);
-        const Vec3 Ft = contact.tangential_force(nrm, h, slip, advance_dt, springs[m]);
+        Vec3 Ft;
+        b.stick[c] = 0;
+        if (midpoint_t) {
+          // A spring that the explicit advance would leave sliding slides (explicit, as in
+          // contacts_and_record); a sticking one takes the implicit midpoint rule (Contact::
+          // midpoint_force), of which this is the part known at the start of the step.
+          Vec3 xi = springs[m];
+          Ft = contact.tangential_force(nrm, h, slip, spring_dt, xi);
+          if (!contact.sliding(h, xi)) {
+            b.stick[c] = 1;
+            Ft = contact.midpoint_force(nrm, slip, spring_dt, springs[m], b.slip0[c]);
+          } else {
+            springs[m] = xi;
+          }
+        } else {
+          Ft = contact.tangential_force(nrm, h, slip, advance_dt, springs[m]);
+        }
         Fc += Ft;
         if constexpr (Rotation) {
           const Vec3 nxF = nrm.cross(Ft);
@@ -342,6 +359,21 @@ void ForceModel::compute_impl(const State& s, const std::vector<Vec3>& u, const 
         rec.h = b.h[k];
         if (c < nc && b.contact[c] == k) {
           ++c;
+          if (midpoint_t) {   // a sticking spring: its stiffness times dt/4 on the new slip
+            if (Friction && b.stick[c - 1]) {
+              rec.contact = b.m[k];
+              rec.slip0 = b.slip0[c - 1];
+              Resistance& kr = rec.spring;
+              const double kt = 0.25 * spring_dt * contact.kt;
+              kr.ya = kt;
+              kr.yb_ii = -kt * cf.a_i;
+              kr.yb_ji = -kt * cf.a_j;
+              kr.yc_ii = kt * cf.a_i * cf.a_i;
+              kr.yc_jj = kt * cf.a_j * cf.a_j;
+              kr.yc_ij = kt * cf.a_i * cf.a_j;
+            }
+            continue;
+          }
           if (!implicit_springs) continue;   // explicit springs: they advanced in (5)
           rec.contact = b.m[k];
           rec.spring.xa = implicit_dt * contact.kn;

@@ -22,6 +22,7 @@ struct ResistancePair {
   int i, j;
   Vec3 r;           // separation r_j - r_i (minimum image) at x^n
   Resistance spring{};
+  Vec3 slip0 = Vec3::Zero();   // a midpoint spring: its tangential contact-point slip at the start of the step
   int contact = -1; // index of the pair in the neighbour list when in contact, else -1
   double h = 0;     // gap
 };
@@ -53,9 +54,10 @@ struct PairBlock {
   alignas(64) Lane<double> xa, ya, yb_ii, yb_ji, yc_ii, yc_jj, yc_ij;   // lubrication resistances
   alignas(64) Lane<double> vx, vy, vz, wix, wiy, wiz, wjx, wjy, wjz;    // u_i - u_j (with the image velocity), w_i, w_j
   alignas(64) Lane<double> fx, fy, fz, tix, tiy, tiz, tjx, tjy, tjz;    // lubrication force on i, torques on i, j
-  // Contacts among them: index into the arrays above, total contact force on i, torques on i, j.
-  alignas(64) Lane<int> contact;
-  alignas(64) Lane<Vec3> fc, tci, tcj;
+  // Contacts among them: index into the arrays above, total contact force on i, torques on i, j;
+  // with midpoint springs, whether each sticks and its start-of-step tangential slip.
+  alignas(64) Lane<int> contact, stick;
+  alignas(64) Lane<Vec3> fc, tci, tcj, slip0;
 };
 
 }  // namespace detail
@@ -64,8 +66,12 @@ enum class ForceMode {
   all,                 // drag + lubrication + contacts, all applied (explicit integration)
   contacts_and_record, // contacts applied (springs advance by spring_dt); drag and lubrication left
                        // out; the lubricating pairs recorded in `resistance`
-  contacts_implicit_and_record  // as contacts_and_record, but the springs stay frozen and spring_dt times
-                                // their stiffness is recorded too (the integrator advances them)
+  contacts_implicit_and_record,  // as contacts_and_record, but the springs stay frozen and spring_dt times
+                                 // their stiffness is recorded too (the integrator advances them)
+  contacts_midpoint_and_record   // as contacts_and_record, but a sticking tangential spring takes the
+                                 // implicit midpoint rule (Contact::midpoint_force): spring_dt/4 times its
+                                 // stiffness is recorded, with its start-of-step slip, for the integrator
+                                 // to complete the force and advance the spring (Contact::advance_midpoint)
 };
 
 class ForceModel {

@@ -160,6 +160,26 @@ struct Contact {
     return -kt * xi;
   }
 
+  // The implicit midpoint rule for a sticking spring over a step of dt: with xi(n+1) = xi(n) +
+  // dt/2 (s(n) + s(n+1)) (s: the tangential slip), the force is that of the mid-step spring,
+  // -kt (xi(n) + dt/4 (s(n) + s(n+1))). Energy is conserved (no numerical damping) and the rule is
+  // stable at any dt, where the explicit advance oscillates against the mass beyond a few times
+  // the default dt. This returns the part known at the start of the step, -kt (xi(n) + dt/4 s(n)),
+  // with xi projected onto the current tangent plane and s(n) into slip_start; the integrator adds
+  // -kt dt/4 s(n+1) through the resistance and then calls advance_midpoint.
+  Vec3 midpoint_force(const Vec3& n, const Vec3& slip, double dt, Vec3& xi, Vec3& slip_start) const {
+    xi -= n.dot(xi) * n;
+    slip_start = slip - n.dot(slip) * n;
+    return -kt * (xi + 0.25 * dt * slip_start);
+  }
+  void advance_midpoint(const Vec3& n, double h, const Vec3& slip_start, const Vec3& slip_end, double dt, Vec3& xi) const {
+    xi += 0.5 * dt * (slip_start + (slip_end - n.dot(slip_end) * n));
+    xi -= n.dot(xi) * n;
+    const double cap = mu * kn * std::abs(h);
+    const double f = kt * xi.norm();
+    if (f > cap) xi *= cap / f;
+  }
+
   // A spring at its Coulomb limit slides: its force no longer grows with the slip.
   bool sliding(double h, const Vec3& xi) const { return kt * xi.norm() >= mu * kn * std::abs(h) * (1.0 - 1e-12); }
 };

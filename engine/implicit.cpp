@@ -114,7 +114,7 @@ class Implicit final : public Integrator {
     ctx.neighbours.update(s);
     // Contacts at x^n; implicit springs stay frozen and their stiffness (times dt) joins the resistance.
     ctx.forces.compute(s, s.vel, s.spin, sh1, ctx.neighbours, dt,
-                       inertialess_ ? ForceMode::contacts_implicit_and_record : ForceMode::contacts_and_record, out_,
+                       inertialess_ ? ForceMode::contacts_implicit_and_record : ForceMode::contacts_midpoint_and_record, out_,
                        &pairs_, ctx.step);
     // The resistance acts along the normal of the pair's mid-step separation: the solve cancels
     // the imposed approach along that normal, so that a pair rotating in the shear keeps its gap to
@@ -200,7 +200,8 @@ class Implicit final : public Integrator {
       sc.noalias() += Fi * p.r.transpose();
       if (friction) {
         const Vec3 slip = v + (s.radius[p.i] * wi + s.radius[p.j] * wj).cross(nrm);
-        contact.tangential_force(nrm, p.h, slip, dt, springs[p.contact]);
+        if (inertialess_) contact.tangential_force(nrm, p.h, slip, dt, springs[p.contact]);
+        else contact.advance_midpoint(nrm, p.h, p.slip0, slip, dt, springs[p.contact]);
       }
     }
     const double inv_v = 1.0 / s.box.volume();

@@ -51,6 +51,7 @@ struct Scene {
   double omega() const { return shear_rate / gamma0; }
   double theta0_value() const { return theta0.value_or(defaults::theta0_rrs); }
   double density() const { return stokes / shear_rate; }   // rho from St = rho gdot a1^2 / eta0
+  bool frictional() const { return mu > 0.0 && kt > 0.0; }   // tangential springs act (ForceModel)
   double time_step() const;             // dt or the integrator's default
   double strain_per_cycle() const;      // 4 gamma0 (os), 2 pi gamma0 (rs), 2 theta0 gamma0 (rrs), 1 (ss)
   double cycle_period() const;          // in time units
