@@ -147,7 +147,24 @@ void converge(const ConvergeOptions& o) {
       const double ref_dt = o.reference_factor * default_time_step(ex);
       std::optional<Row> stored = o.reuse_reference ? stored_reference(*db, study, ref_dt) : std::nullopt;
       if (o.reuse_reference) std::cout << (stored ? "reference: from the database\n" : "reference: not in the database, running it\n");
+      // Each row goes into the database as soon as it is measured, so that an interrupted study
+      // keeps its finished runs (above all the long reference, which --reuse-reference then takes).
+      auto store = [&](const Row& w, bool is_reference) {
+        if (!db) return;
+        auto st = db->connection().prepare(
+            "INSERT OR REPLACE INTO convergence (study, integrator, dt, is_reference, wall_seconds, strain_per_second, steps,"
+            " eta_star, eta_star_err, N2, N2_err, Z, Z_err, D_eff, D_eff_err, status, error)"
+            " VALUES (?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?)");
+        st.bind(1, study).bind(2, w.integrator).bind(3, w.dt).bind(4, is_reference ? 1 : 0).bind(5, w.wall)
+            .bind(6, w.strain_per_second).bind(7, w.steps).bind(8, w.r.eta_star.total.value).bind(9, w.r.eta_star.total.err)
+            .bind(10, w.r.N2.total.value).bind(11, w.r.N2.total.err).bind(12, w.r.Z.value).bind(13, w.r.Z.err)
+            .bind(14, w.r.D_eff.value).bind(15, w.r.D_eff.err).bind(16, w.error.empty() ? "done" : "failed");
+        if (w.error.empty()) st.bind(17, nullptr);
+        else st.bind(17, w.error);
+        st.step();
+      };
       const Row ref = stored ? *stored : run_one(s, start, "explicit", ref_dt);
+      if (!stored) store(ref, true);
       std::vector<Row> rows{ref};
       for (const auto& integ : o.integrators) {
         Scene si = s;
@@ -155,6 +172,7 @@ void converge(const ConvergeOptions& o) {
         for (double f : factors_of(o, integ)) {
           if (integ == "explicit" && f == o.reference_factor) continue;
           rows.push_back(run_one(s, start, integ, f * default_time_step(si)));
+          store(rows.back(), false);
         }
       }
       std::cout << fmt::format("{:<12} {:>10} {:>9} {:>10} {:>16} {:>8} {:>16} {:>8} {:>14} {:>8} {:>14}\n", "integrator",
@@ -169,19 +187,6 @@ void converge(const ConvergeOptions& o) {
                                    deviation_sigma(w.r.eta_star.total, ref.r.eta_star.total), w.r.N2.total.value, w.r.N2.total.err,
                                    deviation_sigma(w.r.N2.total, ref.r.N2.total), w.r.Z.value, w.r.Z.err, deviation_sigma(w.r.Z, ref.r.Z),
                                    w.r.D_eff.value, k == 0 ? "  (reference)" : "");
-        }
-        if (db) {
-          auto st = db->connection().prepare(
-              "INSERT OR REPLACE INTO convergence (study, integrator, dt, is_reference, wall_seconds, strain_per_second, steps,"
-              " eta_star, eta_star_err, N2, N2_err, Z, Z_err, D_eff, D_eff_err, status, error)"
-              " VALUES (?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?)");
-          st.bind(1, study).bind(2, w.integrator).bind(3, w.dt).bind(4, k == 0 ? 1 : 0).bind(5, w.wall)
-              .bind(6, w.strain_per_second).bind(7, w.steps).bind(8, w.r.eta_star.total.value).bind(9, w.r.eta_star.total.err)
-              .bind(10, w.r.N2.total.value).bind(11, w.r.N2.total.err).bind(12, w.r.Z.value).bind(13, w.r.Z.err)
-              .bind(14, w.r.D_eff.value).bind(15, w.r.D_eff.err).bind(16, w.error.empty() ? "done" : "failed");
-          if (w.error.empty()) st.bind(17, nullptr);
-          else st.bind(17, w.error);
-          st.step();
         }
       }
     }
