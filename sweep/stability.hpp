@@ -23,7 +23,7 @@ struct StabilityOutcome {
 };
 
 // The scenes of the suite: phi 0.60, mu 1, gamma0 0.01 and 20, kn 1e3 and 1e6, h_in 1e-4,
-// St 1e-4 and 1, the largest default dt (the frictionless implicit one) with each integrator, N 50 and 4000.
+// St 1e-4 and 1, the largest default dt (the implicit one) with each integrator, N 50 and 4000.
 // `full` uses N = 500 (4000 for the large case); the short suite N = 50-200.
 std::vector<StabilityCase> stability_cases(bool full);
 
