@@ -68,12 +68,12 @@ double default_time_step(const Scene& s) {
   //   0.9 t_lub Z is 2% low; at 0.45 t_lub (the default, 2e-4 = 2e-6 strain, the paper's step)
   //   results equal those at dt/2.
   // - implicit: in units of X^A(h_in)/kn (0.47, the relaxation time of a contact spring against
-  //   the lubrication floor), dt = 0.08 X^A(h_in)/kn (0.0377 = 3.8e-4 strain, 189 explicit steps)
-  //   keeps eta* within 0.12%, Z within 0.6% and N2 within 0.4% of the explicit reference at
-  //   phi 0.40-0.55 over 0.4 strain from one state; at 1.5 times that the dense frictional scenes
-  //   lose 0.3% of eta* and 2% of N2, at twice that 5-10%. Without friction twice that still keeps
-  //   eta* within 0.03% there, but the steady-state N2 of OS at gamma0 0.1 (phi 0.55) moves by
-  //   1.6 standard errors (`shearfarm converge`), so one default serves both.
+  //   the lubrication floor), dt = 0.04 X^A(h_in)/kn (0.0189 = 1.9e-4 strain, 94 explicit steps).
+  //   Over 0.4 strain from one state (phi 0.40-0.55, gamma0 0.05) it keeps eta* within 0.06%, Z
+  //   within 0.3% and N2 within 0.2% of the explicit reference, and twice that still within
+  //   0.12%, 0.5% and 0.4%; but in the sheared steady states at gamma0 = 1 (phi 0.55, mu 0.5,
+  //   `shearfarm converge`, Z above 2.5) twice that loses 4-6% of eta* (3 standard errors in
+  //   rotary shear), while this default stays within 1.2 standard errors.
   // - inertialess: 0.02 X^A(h_in)/kn (0.0094). See `shearfarm converge` and README "Time step".
   const double rho = s.density();
   const double m_small = 4.0 / 3.0 * defaults::pi * rho;
@@ -85,7 +85,7 @@ double default_time_step(const Scene& s) {
       return std::min(0.45 * t_lub, 0.05 * t_contact);
     }
     case IntegratorKind::implicit:
-      return 0.08 * xa_max / s.kn;
+      return 0.04 * xa_max / s.kn;
     case IntegratorKind::inertialess:
       return 0.02 * xa_max / s.kn;
   }
