@@ -117,16 +117,24 @@ void block_lubrication(PairBlock& b, int n) {
 void ForceModel::compute(const State& s, const std::vector<Vec3>& u, const std::vector<Vec3>& w,
                          const ShearState& shear, NeighbourList& nl, double spring_dt, ForceMode mode,
                          ForceResult& out, std::vector<ResistancePair>* resistance, long long step) const {
+  // The midpoint springs get their own instantiation (with friction only: they are tangential), so
+  // that the explicit step's loop stays as it was (sharing it slowed that step by 15%).
+  const bool midpoint = mode == ForceMode::contacts_midpoint_and_record;
   if (friction_) {
-    if (rotation_) compute_impl<true, true>(s, u, w, shear, nl, spring_dt, mode, out, resistance, step);
-    else compute_impl<true, false>(s, u, w, shear, nl, spring_dt, mode, out, resistance, step);
+    if (rotation_) {
+      if (midpoint) compute_impl<true, true, true>(s, u, w, shear, nl, spring_dt, mode, out, resistance, step);
+      else compute_impl<true, true, false>(s, u, w, shear, nl, spring_dt, mode, out, resistance, step);
+    } else {
+      if (midpoint) compute_impl<true, false, true>(s, u, w, shear, nl, spring_dt, mode, out, resistance, step);
+      else compute_impl<true, false, false>(s, u, w, shear, nl, spring_dt, mode, out, resistance, step);
+    }
   } else {
-    if (rotation_) compute_impl<false, true>(s, u, w, shear, nl, spring_dt, mode, out, resistance, step);
-    else compute_impl<false, false>(s, u, w, shear, nl, spring_dt, mode, out, resistance, step);
+    if (rotation_) compute_impl<false, true, false>(s, u, w, shear, nl, spring_dt, mode, out, resistance, step);
+    else compute_impl<false, false, false>(s, u, w, shear, nl, spring_dt, mode, out, resistance, step);
   }
 }
 
-template <bool Friction, bool Rotation>
+template <bool Friction, bool Rotation, bool Midpoint>
 void ForceModel::compute_impl(const State& s, const std::vector<Vec3>& u, const std::vector<Vec3>& w,
                               const ShearState& shear, NeighbourList& nl, double spring_dt, ForceMode mode,
                               ForceResult& out, std::vector<ResistancePair>* resistance, long long step) const {
@@ -144,7 +152,6 @@ void ForceModel::compute_impl(const State& s, const std::vector<Vec3>& u, const 
   // into the record; the integrator advances them with the new velocities.
   const double implicit_dt = mode == ForceMode::contacts_implicit_and_record ? spring_dt : 0.0;
   const double advance_dt = mode == ForceMode::contacts_implicit_and_record ? 0.0 : spring_dt;
-  const bool midpoint_t = mode == ForceMode::contacts_midpoint_and_record;
 
   // One-body drag.
   const Vec3 w_inf = flow_spin(shear);
@@ -282,14 +289,14 @@ void ForceModel::compute_impl(const State& s, const std::vector<Vec3>& u, const 
         Vec3 slip(b.vx[k], b.vy[k], b.vz[k]);
         if constexpr (Rotation) slip += (cf.a_i * w[b.i[k]] + cf.a_j * w[b.j[k]]).cross(nrm);
         Vec3 Ft;
-        b.stick[c] = 0;
-        if (midpoint_t) {
+        if constexpr (Midpoint) {
           // A spring that the explicit advance would leave sliding slides (explicit, as in
           // contacts_and_record); a sticking one takes the implicit midpoint rule (Contact::
           // midpoint_force), of which this is the part known at the start of the step.
           Vec3 xi = springs[m];
           Ft = contact.tangential_force(nrm, h, slip, spring_dt, xi);
-          if (!contact.sliding(h, xi)) {
+          b.stick[c] = !contact.sliding(h, xi);
+          if (b.stick[c]) {
             b.stick[c] = 1;
             Ft = contact.midpoint_force(nrm, slip, spring_dt, springs[m], b.slip0[c]);
           } else {
@@ -359,8 +366,8 @@ void ForceModel::compute_impl(const State& s, const std::vector<Vec3>& u, const 
         rec.h = b.h[k];
         if (c < nc && b.contact[c] == k) {
           ++c;
-          if (midpoint_t) {   // a sticking spring: its stiffness times dt/4 on the new slip
-            if (Friction && b.stick[c - 1]) {
+          if constexpr (Midpoint) {   // a sticking spring: its stiffness times dt/4 on the new slip
+            if (b.stick[c - 1]) {
               rec.contact = b.m[k];
               rec.slip0 = b.slip0[c - 1];
               Resistance& kr = rec.spring;

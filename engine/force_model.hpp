@@ -55,9 +55,11 @@ struct PairBlock {
   alignas(64) Lane<double> vx, vy, vz, wix, wiy, wiz, wjx, wjy, wjz;    // u_i - u_j (with the image velocity), w_i, w_j
   alignas(64) Lane<double> fx, fy, fz, tix, tiy, tiz, tjx, tjy, tjz;    // lubrication force on i, torques on i, j
   // Contacts among them: index into the arrays above, total contact force on i, torques on i, j;
-  // with midpoint springs, whether each sticks and its start-of-step tangential slip.
-  alignas(64) Lane<int> contact, stick;
-  alignas(64) Lane<Vec3> fc, tci, tcj, slip0;
+  // with midpoint springs (only), whether each sticks and its start-of-step tangential slip.
+  alignas(64) Lane<int> contact;
+  alignas(64) Lane<Vec3> fc, tci, tcj;
+  alignas(64) Lane<int> stick;
+  alignas(64) Lane<Vec3> slip0;
 };
 
 }  // namespace detail
@@ -101,7 +103,7 @@ class ForceModel {
   }
 
  private:
-  template <bool Friction, bool Rotation>
+  template <bool Friction, bool Rotation, bool Midpoint>
   void compute_impl(const State& s, const std::vector<Vec3>& u, const std::vector<Vec3>& w,
                     const ShearState& shear, NeighbourList& nl, double spring_dt, ForceMode mode,
                     ForceResult& out, std::vector<ResistancePair>* resistance, long long step) const;
