@@ -231,12 +231,14 @@ TEST_CASE("a grid swept as two shards, merged, equals the unsharded sweep bit fo
   const std::vector<fs::path>& shards = shard_dbs();
   require_partition(shards, shearfarm::ShardBy::preshear);
 
-  // The runs of a pre-shear state stay together: each state is computed in one shard only.
+  // The runs of a pre-shear state stay together: each of the grid's two states is computed in one
+  // shard only (which one is up to the hash of its key, so both may land in the same shard).
   const auto states0 = column_set(shards[0], "SELECT DISTINCT preshear_key FROM runs WHERE preshear_key <> ''");
   const auto states1 = column_set(shards[1], "SELECT DISTINCT preshear_key FROM runs WHERE preshear_key <> ''");
-  CHECK(states0.size() == 1);
-  CHECK(states1.size() == 1);
-  CHECK(states0 != states1);
+  std::set<std::string> both(states0.begin(), states0.end());
+  both.insert(states1.begin(), states1.end());
+  CHECK(both.size() == 2);
+  CHECK(states0.size() + states1.size() == 2);
   for (const fs::path& db : shards)   // a shard's sweep counts the shard's runs
     CHECK(count(db, "SELECT runs_total FROM sweeps") == count(db, "SELECT count(*) FROM runs"));
 
