@@ -9,10 +9,13 @@
 // rule for the configuration. At x^n instead, the gaps and normals lag the motion by half a step,
 // an O(dt) error: eta* +0.13% and Z -3% (phi 0.40) at the default dt in the same-state study
 // (README "Time step"), which the mid-step configuration reduces to -0.1% and +0.2%.
-// Contacts: with inertia (`implicit`) the springs are explicit (K = 0; tangential springs advance
-// with the slip of the current velocities). Taking them implicitly too was tried: backward Euler
-// damps the contact oscillations (omega dt = 0.35-0.65 at the default dt) and that numerical
-// dissipation raised eta* by 3% (phi 0.55, mu 0.5; the explicit springs: 0.1%). Without inertia
+// Contacts: with inertia (`implicit`) the normal springs and the sliding tangential springs are
+// explicit, and a sticking tangential spring takes the implicit midpoint rule
+// (ForceMode::contacts_midpoint_and_record: K = kt/4 on the new slip, the spring advancing by
+// dt/2 (s(n) + s(n+1))), which conserves its energy and stays stable at any dt; with the springs
+// explicit they overshot from twice the default dt on (eta* -3% at phi 0.55, mu 0.5). Backward
+// Euler on them was tried too: it damps the contact oscillations (omega dt = 0.35-0.65 at the
+// default dt) and that numerical dissipation raised eta* by 3%. Without inertia
 // (`inertialess`) there are no contact oscillations and the springs relax over R/k, as short as
 // 0.014 for a tangential spring: there they are linearised over the step,
 // F_c(x^n + dt u) = F_c(x^n) - dt K u (K: kn on the normal gap; kt on the contact-point slip of a
