@@ -30,26 +30,11 @@ ForceModel::ForceModel(const Scene& scene, const State& state)
     for (int q = 0; q < nspecies_; ++q) table_[p * nspecies_ + q] = PairCoefficients::make(radii[p], radii[q]);
 }
 
-namespace {
-
-using detail::PairBlock;
-
-// Distance, unit normal, gap, xi and -ln(xi) of the first n pairs of a block from their
-// separations, as Lubrication::resistance does for one pair. (ivdep: the arrays are distinct,
-// which GCC would otherwise check at run time, for too many pairs of arrays to vectorise.)
-void block_geometry(PairBlock& b, int n, double h_in) {
-  const double* rx = b.rx.data();
-  const double* ry = b.ry.data();
-  const double* rz = b.rz.data();
-  const double* d2 = b.d2.data();
-  const double* sum = b.sum.data();
-  const double* two_over_sum = b.two_over_sum.data();
-  double* nx = b.nx.data();
-  double* ny = b.ny.data();
-  double* nz = b.nz.data();
-  double* h = b.h.data();
-  double* xi = b.xi.data();
-  double* lg = b.lg.data();
+// (ivdep: the arrays are distinct, which GCC would otherwise check at run time, for too many pairs
+// of arrays to vectorise.)
+void pair_geometry(int n, const double* rx, const double* ry, const double* rz, const double* d2, const double* sum,
+                   const double* two_over_sum, double h_in, double* nx, double* ny, double* nz, double* h, double* xi,
+                   double* lg) {
 #pragma GCC ivdep
   for (int k = 0; k < n; ++k) {
     const double d = std::sqrt(d2[k]);
@@ -60,6 +45,16 @@ void block_geometry(PairBlock& b, int n, double h_in) {
     xi[k] = two_over_sum[k] * std::max(h[k], h_in);
     lg[k] = -log_positive(xi[k]);
   }
+}
+
+namespace {
+
+using detail::PairBlock;
+
+// pair_geometry for the first n pairs of a block.
+void block_geometry(PairBlock& b, int n, double h_in) {
+  pair_geometry(n, b.rx.data(), b.ry.data(), b.rz.data(), b.d2.data(), b.sum.data(), b.two_over_sum.data(), h_in,
+                b.nx.data(), b.ny.data(), b.nz.data(), b.h.data(), b.xi.data(), b.lg.data());
 }
 
 // Lubrication::apply for the first n pairs of a block, vectorised across pairs.
@@ -370,30 +365,15 @@ void ForceModel::compute_impl(const State& s, const std::vector<Vec3>& u, const 
             if (b.stick[c - 1]) {
               rec.contact = b.m[k];
               rec.slip0 = b.slip0[c - 1];
-              Resistance& kr = rec.spring;
-              const double kt = 0.25 * spring_dt * contact.kt;
-              kr.ya = kt;
-              kr.yb_ii = -kt * cf.a_i;
-              kr.yb_ji = -kt * cf.a_j;
-              kr.yc_ii = kt * cf.a_i * cf.a_i;
-              kr.yc_jj = kt * cf.a_j * cf.a_j;
-              kr.yc_ij = kt * cf.a_i * cf.a_j;
+              rec.spring = Contact::slip_resistance(0.25 * spring_dt * contact.kt, cf.a_i, cf.a_j);
             }
             continue;
           }
           if (!implicit_springs) continue;   // explicit springs: they advanced in (5)
           rec.contact = b.m[k];
           rec.spring.xa = implicit_dt * contact.kn;
-          if (Friction && !contact.sliding(b.h[k], springs[b.m[k]])) {
-            Resistance& kr = rec.spring;
-            const double kt = implicit_dt * contact.kt;
-            kr.ya = kt;
-            kr.yb_ii = -kt * cf.a_i;
-            kr.yb_ji = -kt * cf.a_j;
-            kr.yc_ii = kt * cf.a_i * cf.a_i;
-            kr.yc_jj = kt * cf.a_j * cf.a_j;
-            kr.yc_ij = kt * cf.a_i * cf.a_j;
-          }
+          if (Friction && !contact.sliding(b.h[k], springs[b.m[k]]))
+            rec.spring = Contact::slip_resistance(implicit_dt * contact.kt, cf.a_i, cf.a_j, rec.spring.xa);
         }
       }
     }

@@ -64,6 +64,13 @@ struct PairBlock {
 
 }  // namespace detail
 
+// Distance, unit normal, gap h, xi = 2 max(h, h_in)/(a_i + a_j) and -ln(xi) of n pairs from their
+// separations r and squared distances d2, vectorised across pairs (the same operations as
+// Lubrication::resistance's geometry, so the same bits).
+void pair_geometry(int n, const double* rx, const double* ry, const double* rz, const double* d2, const double* sum,
+                   const double* two_over_sum, double h_in, double* nx, double* ny, double* nz, double* h, double* xi,
+                   double* lg);
+
 enum class ForceMode {
   all,                 // drag + lubrication + contacts, all applied (explicit integration)
   contacts_and_record, // contacts applied (springs advance by spring_dt); drag and lubrication left

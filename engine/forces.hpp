@@ -180,6 +180,12 @@ struct Contact {
     if (f > cap) xi *= cap / f;
   }
 
+  // A stiffness k on the contact-point slip s = v_t + (a_i w_i + a_j w_j) x n in the resistance
+  // form (F_i = -k s_t): Y^A = k, Y^B = -k a, Y^C = k a a; xa is passed through (a normal stiffness).
+  static Resistance slip_resistance(double k, double a_i, double a_j, double xa = 0.0) {
+    return {xa, k, -k * a_i, -k * a_j, k * a_i * a_i, k * a_j * a_j, k * a_i * a_j};
+  }
+
   // A spring at its Coulomb limit slides: its force no longer grows with the slip.
   bool sliding(double h, const Vec3& xi) const { return kt * xi.norm() >= mu * kn * std::abs(h) * (1.0 - 1e-12); }
 };

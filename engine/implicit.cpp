@@ -147,7 +147,7 @@ class Implicit final : public Integrator {
     for (std::size_t m = 0; m < npairs; ++m) {
       const ResistancePair& p = pairs_[m];
       const Vec3 nrm(mid_.nx[m], mid_.ny[m], mid_.nz[m]);
-      const Resistance total = mid_.resistance(m) + p.spring;
+      const Resistance total = mid_.res[m] + p.spring;
       // Imposed relative motion of the pair: -g r_z in the plane, and the fluid spin.
       const Vec3 c(-sh1.rate[0] * p.r.z(), -sh1.rate[1] * p.r.z(), 0.0);
       Vec3 Fi, Ti = Vec3::Zero(), Tj = Vec3::Zero();
@@ -190,7 +190,7 @@ class Implicit final : public Integrator {
       const Vec3 nrm(couplings_[m].n[0], couplings_[m].n[1], couplings_[m].n[2]);   // the mid-step normal
       const Vec3 v = Vec3(guess_.segment<3>(6 * p.i)) - Vec3(guess_.segment<3>(6 * p.j)) +
                      Vec3(-sh1.rate[0] * p.r.z(), -sh1.rate[1] * p.r.z(), 0.0);
-      const Resistance res = mid_.resistance(m);
+      const Resistance& res = mid_.res[m];
       const Vec3 wi = rot ? Vec3(Vec3(guess_.segment<3>(6 * p.i + 3)) + w_inf) : Vec3::Zero();
       const Vec3 wj = rot ? Vec3(Vec3(guess_.segment<3>(6 * p.j + 3)) + w_inf) : Vec3::Zero();
       Vec3 Fi, Ti, Tj;
@@ -249,14 +249,13 @@ class Implicit final : public Integrator {
   // step's non-affine relative motion, estimated from the warm start (the extrapolated new
   // velocities). Gap, normal and lubrication resistances follow from it, as in ForceModel.
   struct MidStep {
-    std::vector<double> x, y, z, sum, two_over_sum, xa_inv, xa_log, ya_log, cyb_ii, cyb_ji, cyc_ii, cyc_jj, cyc_ij;
-    std::vector<double> nx, ny, nz, xa, ya, yb_ii, yb_ji, yc_ii, yc_jj, yc_ij;
+    std::vector<double> x, y, z, d2, sum, two_over_sum, nx, ny, nz, h, xi, lg;
+    std::vector<Resistance> res;
     void resize(std::size_t n) {
-      for (auto* v : {&x, &y, &z, &sum, &two_over_sum, &xa_inv, &xa_log, &ya_log, &cyb_ii, &cyb_ji, &cyc_ii, &cyc_jj,
-                      &cyc_ij, &nx, &ny, &nz, &xa, &ya, &yb_ii, &yb_ji, &yc_ii, &yc_jj, &yc_ij})
+      for (auto* v : {&x, &y, &z, &d2, &sum, &two_over_sum, &nx, &ny, &nz, &h, &xi, &lg})
         if (v->size() < n) v->resize(n);
+      if (res.size() < n) res.resize(n);
     }
-    Resistance resistance(std::size_t m) const { return {xa[m], ya[m], yb_ii[m], yb_ji[m], yc_ii[m], yc_jj[m], yc_ij[m]}; }
   };
   void mid_step_resistances(const StepContext& ctx, double gx, double gy, std::size_t npairs) {
     mid_.resize(npairs);
@@ -266,46 +265,22 @@ class Implicit final : public Integrator {
       const ResistancePair& p = pairs_[m];
       const double* ui = u.data() + 6 * p.i;
       const double* uj = u.data() + 6 * p.j;
-      mid_.x[m] = p.r.x() + 0.5 * gx * p.r.z() + half_dt * (uj[0] - ui[0]);
-      mid_.y[m] = p.r.y() + 0.5 * gy * p.r.z() + half_dt * (uj[1] - ui[1]);
-      mid_.z[m] = p.r.z() + half_dt * (uj[2] - ui[2]);
+      const double x = p.r.x() + 0.5 * gx * p.r.z() + half_dt * (uj[0] - ui[0]);
+      const double y = p.r.y() + 0.5 * gy * p.r.z() + half_dt * (uj[1] - ui[1]);
+      const double z = p.r.z() + half_dt * (uj[2] - ui[2]);
+      mid_.x[m] = x;
+      mid_.y[m] = y;
+      mid_.z[m] = z;
+      mid_.d2[m] = (x * x + y * y) + z * z;
       const PairCoefficients& c = ctx.forces.coefficients(p.i, p.j);
       mid_.sum[m] = c.sum;
       mid_.two_over_sum[m] = c.two_over_sum;
-      mid_.xa_inv[m] = c.xa_inv;
-      mid_.xa_log[m] = c.xa_log;
-      mid_.ya_log[m] = c.ya_log;
-      mid_.cyb_ii[m] = c.yb_ii;
-      mid_.cyb_ji[m] = c.yb_ji;
-      mid_.cyc_ii[m] = c.yc_ii;
-      mid_.cyc_jj[m] = c.yc_jj;
-      mid_.cyc_ij[m] = c.yc_ij;
     }
-    const double h_in = ctx.forces.lubrication().h_in;
-    MidStep& q = mid_;
-    const double *x = q.x.data(), *y = q.y.data(), *z = q.z.data(), *sum = q.sum.data(), *tos = q.two_over_sum.data();
-    const double *xa_inv = q.xa_inv.data(), *xa_log = q.xa_log.data(), *ya_log = q.ya_log.data();
-    const double *cyb_ii = q.cyb_ii.data(), *cyb_ji = q.cyb_ji.data(), *cyc_ii = q.cyc_ii.data(), *cyc_jj = q.cyc_jj.data(),
-                 *cyc_ij = q.cyc_ij.data();
-    double *nx = q.nx.data(), *ny = q.ny.data(), *nz = q.nz.data(), *xa = q.xa.data(), *ya = q.ya.data();
-    double *yb_ii = q.yb_ii.data(), *yb_ji = q.yb_ji.data(), *yc_ii = q.yc_ii.data(), *yc_jj = q.yc_jj.data(),
-           *yc_ij = q.yc_ij.data();
-#pragma GCC ivdep
-    for (std::size_t m = 0; m < npairs; ++m) {
-      const double d = std::sqrt((x[m] * x[m] + y[m] * y[m]) + z[m] * z[m]);
-      nx[m] = x[m] / d;
-      ny[m] = y[m] / d;
-      nz[m] = z[m] / d;
-      const double xi = tos[m] * std::max(d - sum[m], h_in);
-      const double lg = -log_positive(xi);
-      xa[m] = xa_inv[m] / xi + xa_log[m] * lg;
-      ya[m] = ya_log[m] * lg;
-      yb_ii[m] = cyb_ii[m] * lg;
-      yb_ji[m] = cyb_ji[m] * lg;
-      yc_ii[m] = cyc_ii[m] * lg;
-      yc_jj[m] = cyc_jj[m] * lg;
-      yc_ij[m] = cyc_ij[m] * lg;
-    }
+    pair_geometry(static_cast<int>(npairs), mid_.x.data(), mid_.y.data(), mid_.z.data(), mid_.d2.data(), mid_.sum.data(),
+                  mid_.two_over_sum.data(), ctx.forces.lubrication().h_in, mid_.nx.data(), mid_.ny.data(),
+                  mid_.nz.data(), mid_.h.data(), mid_.xi.data(), mid_.lg.data());
+    for (std::size_t m = 0; m < npairs; ++m)
+      mid_.res[m] = Lubrication::resistance_at(ctx.forces.coefficients(pairs_[m].i, pairs_[m].j), mid_.xi[m], mid_.lg[m]);
   }
   // The warm start of the solve, from the linear extrapolation of the last two solutions (the
   // non-affine velocities change smoothly): it needs half the iterations of the last solution

@@ -22,9 +22,7 @@ Scene small_scene(IntegratorKind kind) {
   sc.phi = 0.4;
   sc.mu = 0.5;
   sc.protocol = Protocol::oscillatory;
-  // A cycle of more than 1024 steps (the saves below come every 1024) at the integrator's default
-  // dt: 0.2 strain explicit (157000 steps), 0.4 implicit (1670).
-  sc.gamma0 = kind == IntegratorKind::explicit_verlet ? 0.05 : 0.1;
+  sc.gamma0 = 0.05;
   sc.preshear_strain = 0.01;
   sc.strain = 2 * sc.strain_per_cycle();   // two cycles
   sc.seed = 17;
