@@ -47,47 +47,36 @@ void pair_geometry(int n, const double* rx, const double* ry, const double* rz, 
   }
 }
 
-namespace {
-
-using detail::PairBlock;
-
-// pair_geometry for the first n pairs of a block.
-void block_geometry(PairBlock& b, int n, double h_in) {
-  pair_geometry(n, b.rx.data(), b.ry.data(), b.rz.data(), b.d2.data(), b.sum.data(), b.two_over_sum.data(), h_in,
-                b.nx.data(), b.ny.data(), b.nz.data(), b.h.data(), b.xi.data(), b.lg.data());
-}
-
-// Lubrication::apply for the first n pairs of a block, vectorised across pairs.
 template <bool Rotation>
-void block_lubrication(PairBlock& b, int n) {
-  const double* xa = b.xa.data();
-  const double* ya = b.ya.data();
-  const double* yb_ii = b.yb_ii.data();
-  const double* yb_ji = b.yb_ji.data();
-  const double* yc_ii = b.yc_ii.data();
-  const double* yc_jj = b.yc_jj.data();
-  const double* yc_ij = b.yc_ij.data();
-  const double* nx = b.nx.data();
-  const double* ny = b.ny.data();
-  const double* nz = b.nz.data();
-  const double* vx = b.vx.data();
-  const double* vy = b.vy.data();
-  const double* vz = b.vz.data();
-  const double* wix = b.wix.data();
-  const double* wiy = b.wiy.data();
-  const double* wiz = b.wiz.data();
-  const double* wjx = b.wjx.data();
-  const double* wjy = b.wjy.data();
-  const double* wjz = b.wjz.data();
-  double* fx = b.fx.data();
-  double* fy = b.fy.data();
-  double* fz = b.fz.data();
-  double* tix = b.tix.data();
-  double* tiy = b.tiy.data();
-  double* tiz = b.tiz.data();
-  double* tjx = b.tjx.data();
-  double* tjy = b.tjy.data();
-  double* tjz = b.tjz.data();
+void lubrication_columns(int n, const LubricationColumns& c) {
+  const double* xa = c.xa;
+  const double* ya = c.ya;
+  const double* yb_ii = c.yb_ii;
+  const double* yb_ji = c.yb_ji;
+  const double* yc_ii = c.yc_ii;
+  const double* yc_jj = c.yc_jj;
+  const double* yc_ij = c.yc_ij;
+  const double* nx = c.nx;
+  const double* ny = c.ny;
+  const double* nz = c.nz;
+  const double* vx = c.vx;
+  const double* vy = c.vy;
+  const double* vz = c.vz;
+  const double* wix = c.wix;
+  const double* wiy = c.wiy;
+  const double* wiz = c.wiz;
+  const double* wjx = c.wjx;
+  const double* wjy = c.wjy;
+  const double* wjz = c.wjz;
+  double* fx = c.fx;
+  double* fy = c.fy;
+  double* fz = c.fz;
+  double* tix = c.tix;
+  double* tiy = c.tiy;
+  double* tiz = c.tiz;
+  double* tjx = c.tjx;
+  double* tjy = c.tjy;
+  double* tjz = c.tjz;
 #pragma GCC ivdep
   for (int k = 0; k < n; ++k) {
     const Resistance r{xa[k], ya[k], yb_ii[k], yb_ji[k], yc_ii[k], yc_jj[k], yc_ij[k]};
@@ -105,6 +94,29 @@ void block_lubrication(PairBlock& b, int n) {
       tjx[k] = Tj[0], tjy[k] = Tj[1], tjz[k] = Tj[2];
     }
   }
+}
+template void lubrication_columns<true>(int, const LubricationColumns&);
+template void lubrication_columns<false>(int, const LubricationColumns&);
+
+namespace {
+
+using detail::PairBlock;
+
+// pair_geometry for the first n pairs of a block.
+void block_geometry(PairBlock& b, int n, double h_in) {
+  pair_geometry(n, b.rx.data(), b.ry.data(), b.rz.data(), b.d2.data(), b.sum.data(), b.two_over_sum.data(), h_in,
+                b.nx.data(), b.ny.data(), b.nz.data(), b.h.data(), b.xi.data(), b.lg.data());
+}
+
+// Lubrication::apply for the first n pairs of a block.
+template <bool Rotation>
+void block_lubrication(PairBlock& b, int n) {
+  lubrication_columns<Rotation>(n, {b.xa.data(), b.ya.data(), b.yb_ii.data(), b.yb_ji.data(), b.yc_ii.data(),
+                                    b.yc_jj.data(), b.yc_ij.data(), b.nx.data(), b.ny.data(), b.nz.data(),
+                                    b.vx.data(), b.vy.data(), b.vz.data(), b.wix.data(), b.wiy.data(), b.wiz.data(),
+                                    b.wjx.data(), b.wjy.data(), b.wjz.data(), b.fx.data(), b.fy.data(), b.fz.data(),
+                                    b.tix.data(), b.tiy.data(), b.tiz.data(), b.tjx.data(), b.tjy.data(),
+                                    b.tjz.data()});
 }
 
 }  // namespace

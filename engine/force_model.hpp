@@ -71,6 +71,18 @@ void pair_geometry(int n, const double* rx, const double* ry, const double* rz, 
                    const double* two_over_sum, double h_in, double* nx, double* ny, double* nz, double* h, double* xi,
                    double* lg);
 
+// Lubrication::apply for n pairs given one array per quantity (resistances, unit normals, relative
+// velocities u_i - u_j, spins; the force on i and the torques on i and j out), vectorised across
+// pairs, with the same operations as Lubrication::apply and so the same bits. Without rotation the
+// spins are not read and the torques not written. The arrays must not overlap.
+struct LubricationColumns {
+  const double *xa, *ya, *yb_ii, *yb_ji, *yc_ii, *yc_jj, *yc_ij;
+  const double *nx, *ny, *nz, *vx, *vy, *vz, *wix, *wiy, *wiz, *wjx, *wjy, *wjz;
+  double *fx, *fy, *fz, *tix, *tiy, *tiz, *tjx, *tjy, *tjz;
+};
+template <bool Rotation>
+void lubrication_columns(int n, const LubricationColumns& c);
+
 enum class ForceMode {
   all,                 // drag + lubrication + contacts, all applied (explicit integration)
   contacts_and_record, // contacts applied (springs advance by spring_dt); drag and lubrication left

@@ -28,6 +28,8 @@
 // diagonal block (drag plus the resistances of all its lubricating neighbours, which near
 // contact exceed the drag a thousandfold) carries most of the stiffness, so scaling by its
 // inverse leaves a well-conditioned coupling between neighbours.
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <string>
 
@@ -45,39 +47,55 @@ Resistance operator+(const Resistance& a, const Resistance& b) {
   return {a.xa + b.xa, a.ya + b.ya, a.yb_ii + b.yb_ii, a.yb_ji + b.yb_ji, a.yc_ii + b.yc_ii, a.yc_jj + b.yc_jj, a.yc_ij + b.yc_ij};
 }
 
-// The inverse of a symmetric positive definite 6x6 block by its LDL^T factors (unit lower L):
-// A^-1 = L^-T D^-1 L^-1, six divisions and no square roots, on plain arrays in loops unrolled at
-// compile time (Eigen's generic dynamic-size paths cost more than the whole solve here; rolled
-// loops twice the time of these).
+// The inverses of `lanes` symmetric positive definite 6x6 blocks by their LDL^T factors (unit
+// lower L): A^-1 = L^-T D^-1 L^-1, six divisions and no square roots, on plain arrays in loops
+// unrolled at compile time, with the blocks side by side in the innermost index so that the
+// arithmetic runs across them in vector lanes (one block's factorisation is a chain of dependent
+// operations; each lane takes the operations of one block alone, so the same bits). Eigen's
+// generic dynamic-size paths cost more than the whole solve here, rolled loops twice the time of
+// these.
 #define SHEARFARM_UNROLL _Pragma("GCC unroll 6")
-void spd_inverse(const double (&a)[6][6], Mat6& out) {
-  double l[6][6], dd[6], dinv[6];
+inline constexpr int lanes = 4;
+using Lanes = double[lanes];
+void spd_inverse(const Lanes (&a)[6][6], Mat6* out) {
+  Lanes l[6][6], dd[6], dinv[6];
   SHEARFARM_UNROLL for (int j = 0; j < 6; ++j) {
-    double d = a[j][j];
-    SHEARFARM_UNROLL for (int k = 0; k < j; ++k) d -= l[j][k] * l[j][k] * dd[k];
-    if (!(d > 0)) throw InstabilityError("implicit solver: a diagonal block is not positive definite");
-    dd[j] = d;
-    dinv[j] = 1.0 / d;
+    Lanes d;
+    for (int g = 0; g < lanes; ++g) d[g] = a[j][j][g];
+    SHEARFARM_UNROLL for (int k = 0; k < j; ++k)
+      for (int g = 0; g < lanes; ++g) d[g] -= l[j][k][g] * l[j][k][g] * dd[k][g];
+    bool positive = true;
+    for (int g = 0; g < lanes; ++g) positive &= d[g] > 0;
+    if (!positive) throw InstabilityError("implicit solver: a diagonal block is not positive definite");
+    for (int g = 0; g < lanes; ++g) {
+      dd[j][g] = d[g];
+      dinv[j][g] = 1.0 / d[g];
+    }
     SHEARFARM_UNROLL for (int i = j + 1; i < 6; ++i) {
-      double s = a[i][j];
-      SHEARFARM_UNROLL for (int k = 0; k < j; ++k) s -= l[i][k] * l[j][k] * dd[k];
-      l[i][j] = s * dinv[j];
+      Lanes t;
+      for (int g = 0; g < lanes; ++g) t[g] = a[i][j][g];
+      SHEARFARM_UNROLL for (int k = 0; k < j; ++k)
+        for (int g = 0; g < lanes; ++g) t[g] -= l[i][k][g] * l[j][k][g] * dd[k][g];
+      for (int g = 0; g < lanes; ++g) l[i][j][g] = t[g] * dinv[j][g];
     }
   }
-  double m[6][6];   // L^-1 below its unit diagonal
+  Lanes m[6][6];   // L^-1 below its unit diagonal
   SHEARFARM_UNROLL for (int j = 0; j < 6; ++j)
     SHEARFARM_UNROLL for (int i = j + 1; i < 6; ++i) {
-      double s = 0;
-      SHEARFARM_UNROLL for (int k = j; k < i; ++k) s -= l[i][k] * (k == j ? 1.0 : m[k][j]);
-      m[i][j] = s;
+      Lanes t = {};
+      SHEARFARM_UNROLL for (int k = j; k < i; ++k)
+        for (int g = 0; g < lanes; ++g) t[g] -= l[i][k][g] * (k == j ? 1.0 : m[k][j][g]);
+      for (int g = 0; g < lanes; ++g) m[i][j][g] = t[g];
     }
   SHEARFARM_UNROLL for (int i = 0; i < 6; ++i)
     SHEARFARM_UNROLL for (int j = 0; j <= i; ++j) {
-      double s = 0;
+      Lanes t = {};
       SHEARFARM_UNROLL for (int k = i; k < 6; ++k)
-        s += (k == i ? 1.0 : m[k][i]) * (k == j ? 1.0 : m[k][j]) * dinv[k];
-      out(i, j) = s;
-      out(j, i) = s;
+        for (int g = 0; g < lanes; ++g) t[g] += (k == i ? 1.0 : m[k][i][g]) * (k == j ? 1.0 : m[k][j][g]) * dinv[k][g];
+      for (int g = 0; g < lanes; ++g) {
+        out[g](i, j) = t[g];
+        out[g](j, i) = t[g];
+      }
     }
 }
 #undef SHEARFARM_UNROLL
@@ -159,15 +177,22 @@ class Implicit final : public Integrator {
         b_.segment<3>(6 * p.i + 3) += Ti;
         b_.segment<3>(6 * p.j + 3) += Tj;
       }
-      couplings_[m] = {p.i, p.j, {nrm.x(), nrm.y(), nrm.z()}, total};
-      add_diagonal(couplings_[m]);
+      couplings_.set(m, p.i, p.j, total);
+      add_diagonal(p.i, p.j, nrm.data(), total);
     }
     // Assemble and invert the (symmetric positive definite) diagonal blocks once per step.
-    inv_.resize(n);
-    for (int i = 0; i < n; ++i) {
-      double d[6][6];
-      blocks_[i].assemble(self_[i][0], self_[i][1], rot, d);
-      spd_inverse(d, inv_[i]);
+    // (lanes blocks at a time; a last group short of lanes is completed with unit blocks)
+    inv_.resize(n + lanes - 1);
+    for (int i0 = 0; i0 < n; i0 += lanes) {
+      Lanes d[6][6];
+      for (int g = 0; g < lanes; ++g) {
+        double dg[6][6];
+        if (i0 + g < n) blocks_[i0 + g].assemble(self_[i0 + g][0], self_[i0 + g][1], rot, dg);
+        else DiagonalSums{}.assemble(1.0, 1.0, false, dg);
+        for (int r = 0; r < 6; ++r)
+          for (int c = 0; c < 6; ++c) d[r][c][g] = dg[r][c];
+      }
+      spd_inverse(d, &inv_[i0]);
     }
 
     solve(ctx);
@@ -187,7 +212,7 @@ class Implicit final : public Integrator {
     const bool friction = ctx.forces.friction();
     for (std::size_t m = 0; m < npairs; ++m) {
       const ResistancePair& p = pairs_[m];
-      const Vec3 nrm(couplings_[m].n[0], couplings_[m].n[1], couplings_[m].n[2]);   // the mid-step normal
+      const Vec3 nrm(mid_.nx[m], mid_.ny[m], mid_.nz[m]);   // the mid-step normal
       const Vec3 v = Vec3(guess_.segment<3>(6 * p.i)) - Vec3(guess_.segment<3>(6 * p.j)) +
                      Vec3(-sh1.rate[0] * p.r.z(), -sh1.rate[1] * p.r.z(), 0.0);
       const Resistance& res = mid_.res[m];
@@ -237,11 +262,35 @@ class Implicit final : public Integrator {
   }
 
  private:
-  // A pair as the operator sees it: its particles, mid-step normal and total resistance.
-  struct Coupling {
-    int i, j;
-    double n[3];
-    Resistance r;
+  // The pairs as the operator sees them, one array per quantity (for lubrication_columns): the
+  // particles and the total resistance (lubrication plus the springs' implicit part); the mid-step
+  // normals are those of MidStep.
+  struct Couplings {
+    std::size_t size = 0;
+    std::vector<int> i, j;
+    std::vector<double> xa, ya, yb_ii, yb_ji, yc_ii, yc_jj, yc_ij;
+    void resize(std::size_t n) {
+      size = n;
+      for (auto* v : {&i, &j})
+        if (v->size() < n) v->resize(n);
+      for (auto* v : {&xa, &ya, &yb_ii, &yb_ji, &yc_ii, &yc_jj, &yc_ij})
+        if (v->size() < n) v->resize(n);
+    }
+    void set(std::size_t m, int pi, int pj, const Resistance& r) {
+      i[m] = pi;
+      j[m] = pj;
+      xa[m] = r.xa, ya[m] = r.ya, yb_ii[m] = r.yb_ii, yb_ji[m] = r.yb_ji;
+      yc_ii[m] = r.yc_ii, yc_jj[m] = r.yc_jj, yc_ij[m] = r.yc_ij;
+    }
+  };
+  // Scratch of the operator's blocks of pairs: relative velocities and spins gathered, the
+  // pair forces and torques to scatter.
+  static constexpr int op_block = 128;
+  struct OperatorBlock {
+    template <class T>
+    using Lane = std::array<T, op_block>;
+    alignas(64) Lane<double> vx, vy, vz, wix, wiy, wiz, wjx, wjy, wjz;
+    alignas(64) Lane<double> fx, fy, fz, tix, tiy, tiz, tjx, tjy, tjz;
   };
 
   // The configuration the step's resistances act on: each recorded pair at its mid-step
@@ -296,12 +345,10 @@ class Implicit final : public Integrator {
 
   // The pair's self blocks (its resistance acting on i's and on j's own motion), summed per
   // particle as the scalars and the symmetric n n^T and vector n they multiply (DiagonalSums).
-  void add_diagonal(const Coupling& c) {
-    const double* n = c.n;
-    const Resistance& res = c.r;
+  void add_diagonal(int i, int j, const double* n, const Resistance& res) {
     const double nn[6] = {n[0] * n[0], n[1] * n[1], n[2] * n[2], n[0] * n[1], n[0] * n[2], n[1] * n[2]};
-    DiagonalSums& di = blocks_[c.i];
-    DiagonalSums& dj = blocks_[c.j];
+    DiagonalSums& di = blocks_[i];
+    DiagonalSums& dj = blocks_[j];
     const double dxy = res.xa - res.ya;
     for (int k = 0; k < 6; ++k) {
       di.uu[k] += dxy * nn[k];
@@ -319,8 +366,9 @@ class Implicit final : public Integrator {
     }
   }
 
-  // y = A x, A = M/dt + drag + R (R x is minus the lubrication and spring force of velocities x):
-  // Lubrication::apply on raw arrays over a compact per-pair record.
+  // y = A x, A = M/dt + drag + R (R x is minus the lubrication and spring force of velocities x),
+  // over blocks of pairs: their relative velocities and spins gathered, lubrication_columns, and
+  // the forces and torques scattered in pair order (the sums of a loop over the pairs, to the bit).
   template <bool Rotation>
   void apply_operator(const Eigen::VectorXd& x, Eigen::VectorXd& y) const {
     const std::size_t n = self_.size();
@@ -332,21 +380,46 @@ class Implicit final : public Integrator {
       for (int k = 0; k < 3; ++k) yp[6 * i + k] = t * xp[6 * i + k];
       for (int k = 3; k < 6; ++k) yp[6 * i + k] = r * xp[6 * i + k];
     }
-    static constexpr double zero[3] = {0, 0, 0};
-    for (const Coupling& c : couplings_) {
-      const double* xi = xp + 6 * c.i;
-      const double* xj = xp + 6 * c.j;
-      double* yi = yp + 6 * c.i;
-      double* yj = yp + 6 * c.j;
-      const double v[3] = {xi[0] - xj[0], xi[1] - xj[1], xi[2] - xj[2]};
-      double f[3], ti[3], tj[3];
-      Lubrication::apply<Rotation>(c.r, c.n, v, Rotation ? xi + 3 : zero, Rotation ? xj + 3 : zero, f, ti, tj);
-      for (int k = 0; k < 3; ++k) {
-        yi[k] -= f[k];
-        yj[k] += f[k];
+    const Couplings& c = couplings_;
+    OperatorBlock& b = op_;
+    for (std::size_t m0 = 0; m0 < c.size; m0 += op_block) {
+      const int nb = static_cast<int>(std::min<std::size_t>(op_block, c.size - m0));
+      const int* ci = c.i.data() + m0;
+      const int* cj = c.j.data() + m0;
+      for (int k = 0; k < nb; ++k) {
+        const double* xi = xp + 6 * ci[k];
+        const double* xj = xp + 6 * cj[k];
+        b.vx[k] = xi[0] - xj[0];
+        b.vy[k] = xi[1] - xj[1];
+        b.vz[k] = xi[2] - xj[2];
         if constexpr (Rotation) {
-          yi[3 + k] -= ti[k];
-          yj[3 + k] -= tj[k];
+          b.wix[k] = xi[3], b.wiy[k] = xi[4], b.wiz[k] = xi[5];
+          b.wjx[k] = xj[3], b.wjy[k] = xj[4], b.wjz[k] = xj[5];
+        }
+      }
+      lubrication_columns<Rotation>(
+          nb, {c.xa.data() + m0, c.ya.data() + m0, c.yb_ii.data() + m0, c.yb_ji.data() + m0, c.yc_ii.data() + m0,
+               c.yc_jj.data() + m0, c.yc_ij.data() + m0, mid_.nx.data() + m0, mid_.ny.data() + m0, mid_.nz.data() + m0,
+               b.vx.data(), b.vy.data(), b.vz.data(), b.wix.data(), b.wiy.data(), b.wiz.data(), b.wjx.data(),
+               b.wjy.data(), b.wjz.data(), b.fx.data(), b.fy.data(), b.fz.data(), b.tix.data(), b.tiy.data(),
+               b.tiz.data(), b.tjx.data(), b.tjy.data(), b.tjz.data()});
+      for (int k = 0; k < nb; ++k) {
+        double* yi = yp + 6 * ci[k];
+        double* yj = yp + 6 * cj[k];
+        const double f[3] = {b.fx[k], b.fy[k], b.fz[k]};
+        if constexpr (Rotation) {
+          const double ti[3] = {b.tix[k], b.tiy[k], b.tiz[k]}, tj[3] = {b.tjx[k], b.tjy[k], b.tjz[k]};
+          for (int a = 0; a < 3; ++a) {
+            yi[a] -= f[a];
+            yj[a] += f[a];
+            yi[3 + a] -= ti[a];
+            yj[3 + a] -= tj[a];
+          }
+        } else {
+          for (int a = 0; a < 3; ++a) {
+            yi[a] -= f[a];
+            yj[a] += f[a];
+          }
         }
       }
     }
@@ -358,7 +431,7 @@ class Implicit final : public Integrator {
 
   void precondition(const Eigen::VectorXd& r, Eigen::VectorXd& z) const {
     z.resize(r.size());
-    for (std::size_t i = 0; i < inv_.size(); ++i) z.segment<6>(6 * i) = inv_[i] * r.segment<6>(6 * i);
+    for (std::size_t i = 0; i < self_.size(); ++i) z.segment<6>(6 * i) = inv_[i] * r.segment<6>(6 * i);
   }
 
   // Conjugate gradients from the warm start in guess_ (warm_start), which it leaves the solution.
@@ -427,9 +500,10 @@ class Implicit final : public Integrator {
   std::vector<DiagonalSums> blocks_;
   std::vector<Mat6, Eigen::aligned_allocator<Mat6>> inv_;
   // The operator's data, laid out for its loop: per particle the translational and rotational
-  // diagonal (mass/dt plus drag), per pair (Coupling) its indices, mid-step normal and resistances.
+  // diagonal (mass/dt plus drag), per pair (Couplings) its particles and resistances.
   std::vector<std::array<double, 2>> self_;
-  std::vector<Coupling> couplings_;
+  Couplings couplings_;
+  mutable OperatorBlock op_;
   Eigen::VectorXd guess_, previous_, extrapolated_, b_, r_, z_, p_, ax_;
   std::vector<Vec3> dx_;
   std::vector<int> kz_;
