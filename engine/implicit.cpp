@@ -164,22 +164,13 @@ class Implicit final : public Integrator {
     mid_step_resistances(ctx, gx, gy, npairs);
     for (std::size_t m = 0; m < npairs; ++m) {
       const ResistancePair& p = pairs_[m];
-      const Vec3 nrm(mid_.nx[m], mid_.ny[m], mid_.nz[m]);
-      const Resistance total = mid_.res[m] + p.spring;
-      // Imposed relative motion of the pair: -g r_z in the plane, and the fluid spin.
-      const Vec3 c(-sh1.rate[0] * p.r.z(), -sh1.rate[1] * p.r.z(), 0.0);
-      Vec3 Fi, Ti = Vec3::Zero(), Tj = Vec3::Zero();
-      if (rot) Lubrication::apply<true>(total, nrm, c, w_inf, w_inf, Fi, Ti, Tj);
-      else Lubrication::apply<false>(total, nrm, c, w_inf, w_inf, Fi, Ti, Tj);
-      b_.segment<3>(6 * p.i) += Fi;
-      b_.segment<3>(6 * p.j) -= Fi;
-      if (rot) {
-        b_.segment<3>(6 * p.i + 3) += Ti;
-        b_.segment<3>(6 * p.j + 3) += Tj;
-      }
+      const Resistance total = mid_.res.get(m) + p.spring;
       couplings_.set(m, p.i, p.j, total);
-      add_diagonal(p.i, p.j, nrm.data(), total);
+      const double nrm[3] = {mid_.nx[m], mid_.ny[m], mid_.nz[m]};
+      add_diagonal(p.i, p.j, nrm, total);
     }
+    if (rot) add_imposed<true>(sh1, w_inf);
+    else add_imposed<false>(sh1, w_inf);
     // Assemble and invert the (symmetric positive definite) diagonal blocks once per step.
     // (lanes blocks at a time; a last group short of lanes is completed with unit blocks)
     inv_.resize(n + lanes - 1);
@@ -207,31 +198,8 @@ class Implicit final : public Integrator {
     // contact stress gains the springs' implicit increment, and the tangential springs advance
     // with the new contact-point slip.
     Mat3 sl = Mat3::Zero(), sc = Mat3::Zero();
-    const Contact& contact = ctx.forces.contact();
-    auto& springs = ctx.neighbours.springs();
-    const bool friction = ctx.forces.friction();
-    for (std::size_t m = 0; m < npairs; ++m) {
-      const ResistancePair& p = pairs_[m];
-      const Vec3 nrm(mid_.nx[m], mid_.ny[m], mid_.nz[m]);   // the mid-step normal
-      const Vec3 v = Vec3(guess_.segment<3>(6 * p.i)) - Vec3(guess_.segment<3>(6 * p.j)) +
-                     Vec3(-sh1.rate[0] * p.r.z(), -sh1.rate[1] * p.r.z(), 0.0);
-      const Resistance& res = mid_.res[m];
-      const Vec3 wi = rot ? Vec3(Vec3(guess_.segment<3>(6 * p.i + 3)) + w_inf) : Vec3::Zero();
-      const Vec3 wj = rot ? Vec3(Vec3(guess_.segment<3>(6 * p.j + 3)) + w_inf) : Vec3::Zero();
-      Vec3 Fi, Ti, Tj;
-      if (rot) Lubrication::apply<true>(res, nrm, v, wi, wj, Fi, Ti, Tj);
-      else Lubrication::apply<false>(res, nrm, v, wi, wj, Fi, Ti, Tj);
-      sl.noalias() += Fi * p.r.transpose();
-      if (p.contact < 0) continue;
-      if (rot) Lubrication::apply<true>(p.spring, nrm, v, wi, wj, Fi, Ti, Tj);
-      else Lubrication::apply<false>(p.spring, nrm, v, wi, wj, Fi, Ti, Tj);
-      sc.noalias() += Fi * p.r.transpose();
-      if (friction) {
-        const Vec3 slip = v + (s.radius[p.i] * wi + s.radius[p.j] * wj).cross(nrm);
-        if (inertialess_) contact.tangential_force(nrm, p.h, slip, dt, springs[p.contact]);
-        else contact.advance_midpoint(nrm, p.h, p.slip0, slip, dt, springs[p.contact]);
-      }
-    }
+    if (rot) stress_and_springs<true>(ctx, sh1, w_inf, sl, sc);
+    else stress_and_springs<false>(ctx, sh1, w_inf, sl, sc);
     const double inv_v = 1.0 / s.box.volume();
     const StepStress stress{sl * inv_v, out_.stress_contact + sc * inv_v, out_.contacts, 0.5 * dt};
 
@@ -262,25 +230,35 @@ class Implicit final : public Integrator {
   }
 
  private:
-  // The pairs as the operator sees them, one array per quantity (for lubrication_columns): the
-  // particles and the total resistance (lubrication plus the springs' implicit part); the mid-step
-  // normals are those of MidStep.
+  // Resistances of the step's pairs, one array per quantity (for lubrication_columns).
+  struct ResistanceColumns {
+    std::vector<double> xa, ya, yb_ii, yb_ji, yc_ii, yc_jj, yc_ij;
+    void resize(std::size_t n) {
+      for (auto* v : {&xa, &ya, &yb_ii, &yb_ji, &yc_ii, &yc_jj, &yc_ij})
+        if (v->size() < n) v->resize(n);
+    }
+    void set(std::size_t m, const Resistance& r) {
+      xa[m] = r.xa, ya[m] = r.ya, yb_ii[m] = r.yb_ii, yb_ji[m] = r.yb_ji;
+      yc_ii[m] = r.yc_ii, yc_jj[m] = r.yc_jj, yc_ij[m] = r.yc_ij;
+    }
+    Resistance get(std::size_t m) const { return {xa[m], ya[m], yb_ii[m], yb_ji[m], yc_ii[m], yc_jj[m], yc_ij[m]}; }
+  };
+  // The pairs as the operator sees them: the particles and the total resistance (lubrication plus
+  // the springs' implicit part); the mid-step normals are those of MidStep.
   struct Couplings {
     std::size_t size = 0;
     std::vector<int> i, j;
-    std::vector<double> xa, ya, yb_ii, yb_ji, yc_ii, yc_jj, yc_ij;
+    ResistanceColumns total;
     void resize(std::size_t n) {
       size = n;
       for (auto* v : {&i, &j})
         if (v->size() < n) v->resize(n);
-      for (auto* v : {&xa, &ya, &yb_ii, &yb_ji, &yc_ii, &yc_jj, &yc_ij})
-        if (v->size() < n) v->resize(n);
+      total.resize(n);
     }
     void set(std::size_t m, int pi, int pj, const Resistance& r) {
       i[m] = pi;
       j[m] = pj;
-      xa[m] = r.xa, ya[m] = r.ya, yb_ii[m] = r.yb_ii, yb_ji[m] = r.yb_ji;
-      yc_ii[m] = r.yc_ii, yc_jj[m] = r.yc_jj, yc_ij[m] = r.yc_ij;
+      total.set(m, r);
     }
   };
   // Scratch of the operator's blocks of pairs: relative velocities and spins gathered, the
@@ -299,11 +277,11 @@ class Implicit final : public Integrator {
   // velocities). Gap, normal and lubrication resistances follow from it, as in ForceModel.
   struct MidStep {
     std::vector<double> x, y, z, d2, sum, two_over_sum, nx, ny, nz, h, xi, lg;
-    std::vector<Resistance> res;
+    ResistanceColumns res;   // of the lubrication
     void resize(std::size_t n) {
       for (auto* v : {&x, &y, &z, &d2, &sum, &two_over_sum, &nx, &ny, &nz, &h, &xi, &lg})
         if (v->size() < n) v->resize(n);
-      if (res.size() < n) res.resize(n);
+      res.resize(n);
     }
   };
   void mid_step_resistances(const StepContext& ctx, double gx, double gy, std::size_t npairs) {
@@ -329,7 +307,7 @@ class Implicit final : public Integrator {
                   mid_.two_over_sum.data(), ctx.forces.lubrication().h_in, mid_.nx.data(), mid_.ny.data(),
                   mid_.nz.data(), mid_.h.data(), mid_.xi.data(), mid_.lg.data());
     for (std::size_t m = 0; m < npairs; ++m)
-      mid_.res[m] = Lubrication::resistance_at(ctx.forces.coefficients(pairs_[m].i, pairs_[m].j), mid_.xi[m], mid_.lg[m]);
+      mid_.res.set(m, Lubrication::resistance_at(ctx.forces.coefficients(pairs_[m].i, pairs_[m].j), mid_.xi[m], mid_.lg[m]));
   }
   // The warm start of the solve, from the linear extrapolation of the last two solutions (the
   // non-affine velocities change smoothly): it needs half the iterations of the last solution
@@ -366,9 +344,103 @@ class Implicit final : public Integrator {
     }
   }
 
-  // y = A x, A = M/dt + drag + R (R x is minus the lubrication and spring force of velocities x),
-  // over blocks of pairs: their relative velocities and spins gathered, lubrication_columns, and
-  // the forces and torques scattered in pair order (the sums of a loop over the pairs, to the bit).
+  // lubrication_columns over the step's pairs in blocks of op_block, with resistances rc and the
+  // mid-step normals: gather(b, k, m) fills row k of the block's velocity and spin columns for pair
+  // m, use(b, k, m) then takes its force and torques, in pair order.
+  template <bool Rotation, class Gather, class Use>
+  void over_blocks(const ResistanceColumns& rc, Gather&& gather, Use&& use) const {
+    OperatorBlock& b = op_;
+    const std::size_t np = couplings_.size;
+    for (std::size_t m0 = 0; m0 < np; m0 += op_block) {
+      const int nb = static_cast<int>(std::min<std::size_t>(op_block, np - m0));
+      for (int k = 0; k < nb; ++k) gather(b, k, m0 + k);
+      lubrication_columns<Rotation>(
+          nb, {rc.xa.data() + m0, rc.ya.data() + m0, rc.yb_ii.data() + m0, rc.yb_ji.data() + m0, rc.yc_ii.data() + m0,
+               rc.yc_jj.data() + m0, rc.yc_ij.data() + m0, mid_.nx.data() + m0, mid_.ny.data() + m0, mid_.nz.data() + m0,
+               b.vx.data(), b.vy.data(), b.vz.data(), b.wix.data(), b.wiy.data(), b.wiz.data(), b.wjx.data(),
+               b.wjy.data(), b.wjz.data(), b.fx.data(), b.fy.data(), b.fz.data(), b.tix.data(), b.tiy.data(),
+               b.tiz.data(), b.tjx.data(), b.tjy.data(), b.tjz.data()});
+      for (int k = 0; k < nb; ++k) use(static_cast<const OperatorBlock&>(b), k, m0 + k);
+    }
+  }
+
+  // The force of the imposed relative motion of each pair (-g r_z in the plane, and the fluid
+  // spin) on its total resistance, into the right-hand side.
+  template <bool Rotation>
+  void add_imposed(const ShearState& sh1, const Vec3& w_inf) {
+    double* bp = b_.data();
+    over_blocks<Rotation>(
+        couplings_.total,
+        [&](OperatorBlock& b, int k, std::size_t m) {
+          const double rz = pairs_[m].r.z();
+          b.vx[k] = -sh1.rate[0] * rz, b.vy[k] = -sh1.rate[1] * rz, b.vz[k] = 0.0;
+          if constexpr (Rotation) {
+            b.wix[k] = b.wjx[k] = w_inf.x(), b.wiy[k] = b.wjy[k] = w_inf.y(), b.wiz[k] = b.wjz[k] = w_inf.z();
+          }
+        },
+        [&](const OperatorBlock& b, int k, std::size_t m) {
+          double* bi = bp + 6 * couplings_.i[m];
+          double* bj = bp + 6 * couplings_.j[m];
+          const double f[3] = {b.fx[k], b.fy[k], b.fz[k]};
+          for (int a = 0; a < 3; ++a) bi[a] += f[a];
+          for (int a = 0; a < 3; ++a) bj[a] -= f[a];
+          if constexpr (Rotation) {
+            const double ti[3] = {b.tix[k], b.tiy[k], b.tiz[k]}, tj[3] = {b.tjx[k], b.tjy[k], b.tjz[k]};
+            for (int a = 0; a < 3; ++a) bi[3 + a] += ti[a];
+            for (int a = 0; a < 3; ++a) bj[3 + a] += tj[a];
+          }
+        });
+  }
+
+  // The lubrication stress of the new velocities on the configuration they were solved on; the
+  // contact stress gains the springs' implicit increment, and the tangential springs advance with
+  // the new contact-point slip.
+  template <bool Rotation>
+  void stress_and_springs(StepContext& ctx, const ShearState& sh1, const Vec3& w_inf, Mat3& sl, Mat3& sc) {
+    const State& s = ctx.state;
+    const double dt = ctx.dt;
+    const Contact& contact = ctx.forces.contact();
+    auto& springs = ctx.neighbours.springs();
+    const bool friction = ctx.forces.friction();
+    const double* u = guess_.data();
+    over_blocks<Rotation>(
+        mid_.res,
+        [&](OperatorBlock& b, int k, std::size_t m) {
+          const ResistancePair& p = pairs_[m];
+          const double* ui = u + 6 * p.i;
+          const double* uj = u + 6 * p.j;
+          const double rz = p.r.z();
+          b.vx[k] = (ui[0] - uj[0]) + -sh1.rate[0] * rz;
+          b.vy[k] = (ui[1] - uj[1]) + -sh1.rate[1] * rz;
+          b.vz[k] = (ui[2] - uj[2]) + 0.0;
+          if constexpr (Rotation) {
+            b.wix[k] = ui[3] + w_inf.x(), b.wiy[k] = ui[4] + w_inf.y(), b.wiz[k] = ui[5] + w_inf.z();
+            b.wjx[k] = uj[3] + w_inf.x(), b.wjy[k] = uj[4] + w_inf.y(), b.wjz[k] = uj[5] + w_inf.z();
+          }
+        },
+        [&](const OperatorBlock& b, int k, std::size_t m) {
+          const ResistancePair& p = pairs_[m];
+          const Vec3 Fl(b.fx[k], b.fy[k], b.fz[k]);
+          sl.noalias() += Fl * p.r.transpose();
+          if (p.contact < 0) return;
+          const Vec3 nrm(mid_.nx[m], mid_.ny[m], mid_.nz[m]);   // the mid-step normal
+          const Vec3 v(b.vx[k], b.vy[k], b.vz[k]);
+          const Vec3 wi = Rotation ? Vec3(b.wix[k], b.wiy[k], b.wiz[k]) : Vec3::Zero();
+          const Vec3 wj = Rotation ? Vec3(b.wjx[k], b.wjy[k], b.wjz[k]) : Vec3::Zero();
+          Vec3 Fi, Ti, Tj;
+          Lubrication::apply<Rotation>(p.spring, nrm, v, wi, wj, Fi, Ti, Tj);
+          sc.noalias() += Fi * p.r.transpose();
+          if (friction) {
+            const Vec3 slip = v + (s.radius[p.i] * wi + s.radius[p.j] * wj).cross(nrm);
+            if (inertialess_) contact.tangential_force(nrm, p.h, slip, dt, springs[p.contact]);
+            else contact.advance_midpoint(nrm, p.h, p.slip0, slip, dt, springs[p.contact]);
+          }
+        });
+  }
+
+  // y = A x, A = M/dt + drag + R (R x is minus the lubrication and spring force of velocities x):
+  // the relative velocities and spins of the pairs gathered, and their forces and torques
+  // scattered in pair order (the sums of a loop over the pairs, to the bit).
   template <bool Rotation>
   void apply_operator(const Eigen::VectorXd& x, Eigen::VectorXd& y) const {
     const std::size_t n = self_.size();
@@ -380,49 +452,40 @@ class Implicit final : public Integrator {
       for (int k = 0; k < 3; ++k) yp[6 * i + k] = t * xp[6 * i + k];
       for (int k = 3; k < 6; ++k) yp[6 * i + k] = r * xp[6 * i + k];
     }
-    const Couplings& c = couplings_;
-    OperatorBlock& b = op_;
-    for (std::size_t m0 = 0; m0 < c.size; m0 += op_block) {
-      const int nb = static_cast<int>(std::min<std::size_t>(op_block, c.size - m0));
-      const int* ci = c.i.data() + m0;
-      const int* cj = c.j.data() + m0;
-      for (int k = 0; k < nb; ++k) {
-        const double* xi = xp + 6 * ci[k];
-        const double* xj = xp + 6 * cj[k];
-        b.vx[k] = xi[0] - xj[0];
-        b.vy[k] = xi[1] - xj[1];
-        b.vz[k] = xi[2] - xj[2];
-        if constexpr (Rotation) {
-          b.wix[k] = xi[3], b.wiy[k] = xi[4], b.wiz[k] = xi[5];
-          b.wjx[k] = xj[3], b.wjy[k] = xj[4], b.wjz[k] = xj[5];
-        }
-      }
-      lubrication_columns<Rotation>(
-          nb, {c.xa.data() + m0, c.ya.data() + m0, c.yb_ii.data() + m0, c.yb_ji.data() + m0, c.yc_ii.data() + m0,
-               c.yc_jj.data() + m0, c.yc_ij.data() + m0, mid_.nx.data() + m0, mid_.ny.data() + m0, mid_.nz.data() + m0,
-               b.vx.data(), b.vy.data(), b.vz.data(), b.wix.data(), b.wiy.data(), b.wiz.data(), b.wjx.data(),
-               b.wjy.data(), b.wjz.data(), b.fx.data(), b.fy.data(), b.fz.data(), b.tix.data(), b.tiy.data(),
-               b.tiz.data(), b.tjx.data(), b.tjy.data(), b.tjz.data()});
-      for (int k = 0; k < nb; ++k) {
-        double* yi = yp + 6 * ci[k];
-        double* yj = yp + 6 * cj[k];
-        const double f[3] = {b.fx[k], b.fy[k], b.fz[k]};
-        if constexpr (Rotation) {
-          const double ti[3] = {b.tix[k], b.tiy[k], b.tiz[k]}, tj[3] = {b.tjx[k], b.tjy[k], b.tjz[k]};
-          for (int a = 0; a < 3; ++a) {
-            yi[a] -= f[a];
-            yj[a] += f[a];
-            yi[3 + a] -= ti[a];
-            yj[3 + a] -= tj[a];
+    const int* ci = couplings_.i.data();
+    const int* cj = couplings_.j.data();
+    over_blocks<Rotation>(
+        couplings_.total,
+        [&](OperatorBlock& b, int k, std::size_t m) {
+          const double* xi = xp + 6 * ci[m];
+          const double* xj = xp + 6 * cj[m];
+          b.vx[k] = xi[0] - xj[0];
+          b.vy[k] = xi[1] - xj[1];
+          b.vz[k] = xi[2] - xj[2];
+          if constexpr (Rotation) {
+            b.wix[k] = xi[3], b.wiy[k] = xi[4], b.wiz[k] = xi[5];
+            b.wjx[k] = xj[3], b.wjy[k] = xj[4], b.wjz[k] = xj[5];
           }
-        } else {
-          for (int a = 0; a < 3; ++a) {
-            yi[a] -= f[a];
-            yj[a] += f[a];
+        },
+        [&](const OperatorBlock& b, int k, std::size_t m) {
+          double* yi = yp + 6 * ci[m];
+          double* yj = yp + 6 * cj[m];
+          const double f[3] = {b.fx[k], b.fy[k], b.fz[k]};
+          if constexpr (Rotation) {
+            const double ti[3] = {b.tix[k], b.tiy[k], b.tiz[k]}, tj[3] = {b.tjx[k], b.tjy[k], b.tjz[k]};
+            for (int a = 0; a < 3; ++a) {
+              yi[a] -= f[a];
+              yj[a] += f[a];
+              yi[3 + a] -= ti[a];
+              yj[3 + a] -= tj[a];
+            }
+          } else {
+            for (int a = 0; a < 3; ++a) {
+              yi[a] -= f[a];
+              yj[a] += f[a];
+            }
           }
-        }
-      }
-    }
+        });
   }
   void apply_operator(bool rot, const Eigen::VectorXd& x, Eigen::VectorXd& y) const {
     if (rot) apply_operator<true>(x, y);
