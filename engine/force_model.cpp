@@ -35,6 +35,17 @@ ForceModel::ForceModel(const Scene& scene, const State& state)
 void pair_geometry(int n, const double* rx, const double* ry, const double* rz, const double* d2, const double* sum,
                    const double* two_over_sum, double h_in, double* nx, double* ny, double* nz, double* h, double* xi,
                    double* lg) {
+  if (!xi) {   // normals and gaps only
+#pragma GCC ivdep
+    for (int k = 0; k < n; ++k) {
+      const double d = std::sqrt(d2[k]);
+      nx[k] = rx[k] / d;
+      ny[k] = ry[k] / d;
+      nz[k] = rz[k] / d;
+      h[k] = d - sum[k];
+    }
+    return;
+  }
 #pragma GCC ivdep
   for (int k = 0; k < n; ++k) {
     const double d = std::sqrt(d2[k]);
@@ -102,10 +113,10 @@ namespace {
 
 using detail::PairBlock;
 
-// pair_geometry for the first n pairs of a block.
-void block_geometry(PairBlock& b, int n, double h_in) {
+// pair_geometry for the first n pairs of a block; without logs, normals and gaps only.
+void block_geometry(PairBlock& b, int n, double h_in, bool logs) {
   pair_geometry(n, b.rx.data(), b.ry.data(), b.rz.data(), b.d2.data(), b.sum.data(), b.two_over_sum.data(), h_in,
-                b.nx.data(), b.ny.data(), b.nz.data(), b.h.data(), b.xi.data(), b.lg.data());
+                b.nx.data(), b.ny.data(), b.nz.data(), b.h.data(), logs ? b.xi.data() : nullptr, b.lg.data());
 }
 
 // Lubrication::apply for the first n pairs of a block.
@@ -233,8 +244,8 @@ void ForceModel::compute_impl(const State& s, const std::vector<Vec3>& u, const 
       ++nq;
     }
 
-    // (2) Geometry and logarithms.
-    block_geometry(b, nq, lub.h_in);
+    // (2) Geometry, and the logarithms when lubrication is applied here.
+    block_geometry(b, nq, lub.h_in, apply_lub);
 
     // (3) Resistances (when lubrication is applied here), relative velocities and spins; the
     // contacts are listed.
@@ -249,8 +260,8 @@ void ForceModel::compute_impl(const State& s, const std::vector<Vec3>& u, const 
         b.yc_jj[k] = res.yc_jj;
         b.yc_ij[k] = res.yc_ij;
       }
-    int nc = 0;
-    for (int k = 0; k < nq; ++k) {
+    // (Without lubrication here only the contacts need them.)
+    auto gather = [&](int k) {
       const int i = b.i[k], j = b.j[k];
       const Vec3 v = u[i] - u[j] + static_cast<double>(b.kz[k]) * image_velocity;
       b.vx[k] = v.x();
@@ -264,9 +275,15 @@ void ForceModel::compute_impl(const State& s, const std::vector<Vec3>& u, const 
         b.wjy[k] = w[j].y();
         b.wjz[k] = w[j].z();
       }
+    };
+    int nc = 0;
+    for (int k = 0; k < nq; ++k) {
+      if (apply_lub) gather(k);
       b.contact[nc] = k;
       nc += b.h[k] < 0.0;
     }
+    if (!apply_lub)
+      for (int c = 0; c < nc; ++c) gather(b.contact[c]);
 
     // (4) Lubrication.
     if (apply_lub) block_lubrication<Rotation>(b, nq);

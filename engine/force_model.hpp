@@ -66,7 +66,7 @@ struct PairBlock {
 
 // Distance, unit normal, gap h, xi = 2 max(h, h_in)/(a_i + a_j) and -ln(xi) of n pairs from their
 // separations r and squared distances d2, vectorised across pairs (the same operations as
-// Lubrication::resistance's geometry, so the same bits).
+// Lubrication::resistance's geometry, so the same bits). With xi null, the normals and gaps only.
 void pair_geometry(int n, const double* rx, const double* ry, const double* rz, const double* d2, const double* sum,
                    const double* two_over_sum, double h_in, double* nx, double* ny, double* nz, double* h, double* xi,
                    double* lg);
