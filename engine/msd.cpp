@@ -180,12 +180,45 @@ Diffusivity fit_diffusivity(const std::vector<MsdPoint>& curve,
   return d;
 }
 
+std::array<double, 4> cycle_scatter(const std::vector<Snapshot>& snapshots) {
+  std::array<double, 4> rel;
+  rel.fill(unknown);
+  const int cycles = static_cast<int>(snapshots.size()) - 1;
+  if (cycles < 2 || snapshots[0].empty()) return rel;
+  // Mean squared one-cycle displacement of each cycle, total and per direction.
+  std::vector<std::array<double, 4>> m(cycles, {0.0, 0.0, 0.0, 0.0});
+  const double particles = static_cast<double>(snapshots[0].size());
+  for (int c = 0; c < cycles; ++c) {
+    for (std::size_t i = 0; i < snapshots[c].size(); ++i) {
+      const Vec3 dr = (snapshots[c + 1][i] - snapshots[c][i]) / msd_diameter;
+      for (int k = 0; k < 3; ++k) m[c][1 + k] += dr[k] * dr[k];
+    }
+    for (int k = 1; k < 4; ++k) m[c][k] /= particles;
+    m[c][0] = m[c][1] + m[c][2] + m[c][3];
+  }
+  for (int k = 0; k < 4; ++k) {
+    double mean = 0;
+    for (const auto& mc : m) mean += mc[k];
+    mean /= cycles;
+    double ss = 0;
+    for (const auto& mc : m) ss += (mc[k] - mean) * (mc[k] - mean);
+    if (mean > 0) rel[k] = std::sqrt(ss / (cycles - 1) / cycles) / mean;
+  }
+  return rel;
+}
+
 MsdAnalysis analyse_msd(const std::vector<Snapshot>& snapshots, double strain_per_cycle,
                         int max_lag) {
   MsdAnalysis a;
   const GroupSums g = accumulate(snapshots, max_lag, msd_groups);
   a.curve = to_curve(g, strain_per_cycle, all_groups(g));
   a.fit = fit_diffusivity(a.curve, group_curves(g, strain_per_cycle));
+  // The scatter between cycles holds what all particles share, which the groups miss: the larger.
+  const std::array<double, 4> rel = cycle_scatter(snapshots);
+  std::array<Estimate*, 4> out{&a.fit.D_eff, &a.fit.D_x, &a.fit.D_y, &a.fit.D_z};
+  for (int k = 0; k < 4; ++k)
+    if (std::isfinite(rel[k]) && std::isfinite(out[k]->value) && !(out[k]->err >= rel[k] * out[k]->value))
+      out[k]->err = rel[k] * out[k]->value;
   return a;
 }
 

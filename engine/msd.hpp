@@ -1,6 +1,7 @@
 #pragma once
 // Stroboscopic mean squared displacement and the effective diffusivity of paper eq. (msd):
 // <(dr/d)^2> = 6 D_eff gamma_t, d = 2 a1, sampled at cycle ends (DESIGN.md §3).
+#include <array>
 #include <vector>
 
 #include "engine/box.hpp"
@@ -58,8 +59,8 @@ struct Diffusivity {
 // Errors: each group curve is fitted the same way and err = sd(group D) / sqrt(groups), the
 // scatter of estimates from disjoint particle sets. It is robust to the strong correlation
 // between the lags of one curve, which a least-squares residual error would ignore; it misses
-// what all particles share (collective motion), which is small for N >> 1. Without at least two
-// group curves the errors are NaN.
+// what all particles share (collective rearrangements), which analyse_msd adds (cycle_scatter).
+// Without at least two group curves the errors are NaN.
 // slope: least-squares slope of ln MSD against ln gamma_t over the fitted lags; NaN when any
 // fitted MSD is below msd_floor (an absorbing state: no motion to take a power of) or fewer than
 // two lags are fitted.
@@ -76,7 +77,16 @@ struct MsdAnalysis {
   Diffusivity fit;
 };
 
-// Curve and fit in one pass over the snapshots (the group sums give the curve too).
+// Relative standard error of the mean one-cycle squared displacement (total, x, y, z) from its
+// scatter between the cycles of the snapshots: sd over cycles / sqrt(cycles) / mean. Unlike the
+// particle groups it holds the fluctuations all particles share (a rearrangement of the whole
+// box in one cycle moves every group), which in dense sheared states at N = 500 are the larger
+// part (OS gamma0 = 1, phi 0.55, mu 0.5, 40 strain: independent seeds scatter by 2-3 times the
+// group error). NaN with fewer than two cycles or no motion.
+std::array<double, 4> cycle_scatter(const std::vector<Snapshot>& snapshots);
+
+// Curve and fit in one pass over the snapshots (the group sums give the curve too). The errors
+// of the fit are the larger of the group error (fit_diffusivity) and D times cycle_scatter.
 MsdAnalysis analyse_msd(const std::vector<Snapshot>& snapshots, double strain_per_cycle,
                         int max_lag = -1);
 

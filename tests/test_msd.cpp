@@ -209,3 +209,47 @@ TEST_CASE("a frozen configuration has no diffusivity and no slope") {
     CHECK(a.fit.D_eff.value < plateau / (6 * a.fit.first_lag * strain_per_cycle));
   }
 }
+
+TEST_CASE("D_eff error holds the fluctuations that all particles share") {
+  // Collective rearrangements: in each cycle every particle steps with the same random amplitude
+  // (a quiet cycle, variance 0.01 d^2 per direction, with probability 0.7; a rearranging one, 0.1,
+  // otherwise), so that all particle groups see the same sequence of quiet and rearranging
+  // cycles. Over independent runs of 10 cycles the estimates then scatter far more than the
+  // groups of one run do; the quoted error must follow the scatter between runs.
+  constexpr int runs = 60, cycles = 10, particles = 200;
+  std::mt19937_64 rng(11);
+  std::bernoulli_distribution rearranging(0.3);
+  std::normal_distribution<double> unit(0.0, 1.0);
+  const double mean_variance = 0.7 * 0.01 + 0.3 * 0.1;
+  const double truth = 3 * mean_variance / (6 * strain_per_cycle);   // MSD per cycle / (6 gamma)
+  std::vector<double> values, errors, group_errors;
+  for (int r = 0; r < runs; ++r) {
+    std::vector<Snapshot> s(cycles + 1, Snapshot(particles, Vec3::Zero()));
+    for (int c = 0; c < cycles; ++c) {
+      const double sd = std::sqrt(rearranging(rng) ? 0.1 : 0.01) * msd_diameter;
+      for (int i = 0; i < particles; ++i) s[c + 1][i] = s[c][i] + sd * Vec3(unit(rng), unit(rng), unit(rng));
+    }
+    const MsdAnalysis a = analyse_msd(s, strain_per_cycle);
+    values.push_back(a.fit.D_eff.value);
+    errors.push_back(a.fit.D_eff.err);
+    group_errors.push_back(fit_diffusivity(a.curve, msd_group_curves(s, strain_per_cycle)).D_eff.err);
+  }
+  auto mean = [](const std::vector<double>& v) {
+    double m = 0;
+    for (double x : v) m += x;
+    return m / static_cast<double>(v.size());
+  };
+  const double m = mean(values);
+  double ss = 0;
+  for (double v : values) ss += (v - m) * (v - m);
+  const double scatter = std::sqrt(ss / (runs - 1));
+  INFO("mean " << m << " truth " << truth << " scatter " << scatter << " quoted " << mean(errors) << " groups only "
+               << mean(group_errors));
+  // The mean of 60 runs is within 3 of its standard errors of the truth.
+  CHECK(std::abs(m - truth) < 3 * scatter / std::sqrt(runs));
+  // The groups alone miss most of the scatter; the quoted error matches it (the ratio of two
+  // estimates from 60 runs of 10 cycles: 0.6-1.6 leaves room for their own noise).
+  CHECK(scatter / mean(group_errors) > 2.5);
+  CHECK(scatter / mean(errors) > 0.6);
+  CHECK(scatter / mean(errors) < 1.6);
+}
