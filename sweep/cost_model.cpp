@@ -28,4 +28,10 @@ double CostModel::seconds(const Scene& s, double strain) const {
          integrator_factor[static_cast<int>(s.integrator)];
 }
 
+double CostModel::expected_strain(const Scene& s) const {
+  if (!s.target_error || s.min_strain >= s.strain) return s.strain;
+  constexpr double cycles_for_an_error = 16;
+  return s.min_strain / s.strain_per_cycle() >= cycles_for_an_error ? s.min_strain : s.strain;
+}
+
 }  // namespace shearfarm

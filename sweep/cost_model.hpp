@@ -14,7 +14,13 @@ struct CostModel {
 
   // Seconds to simulate `strain` strain units of this scene.
   double seconds(const Scene& s, double strain) const;
-  double measured_seconds(const Scene& s) const { return seconds(s, s.strain); }
+  // The measured strain a run is expected to take. With a target error it may stop from its
+  // minimum strain on, and is expected to there when that leaves at least 16 cycles (batch means
+  // give an error from 8 steady cycles; as many again for a transient), since the target is then
+  // usually met (a paper-length run, OS gamma0 1, phi 0.5, mu 0.5: eta* +- 0.6% at 300 strain,
+  // against the paper grid's 2%); otherwise, and without a target, at its maximum strain.
+  double expected_strain(const Scene& s) const;
+  double measured_seconds(const Scene& s) const { return seconds(s, expected_strain(s)); }
   double preshear_seconds(const Scene& s) const { return seconds(s, s.preshear_strain); }
 };
 

@@ -30,7 +30,7 @@ void Progress::add_work(double strain, double work_seconds) {
 
 void Progress::forgive(double work_seconds) {
   std::lock_guard lock(mutex_);
-  work_total_ -= std::max(0.0, work_seconds);
+  work_total_ -= work_seconds;
 }
 
 Progress::Snapshot Progress::snapshot() const {

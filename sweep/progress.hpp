@@ -16,7 +16,8 @@ class Progress {
   void run_ended(bool done, bool failed);   // neither: interrupted
   // Simulated strain and the share of the cost model it stands for.
   void add_work(double strain, double work_seconds);
-  // A run that finished before its maximum strain (target error met) frees its remaining cost.
+  // A run that ends short of its planned strain (the cost model's expected strain) frees its
+  // remaining cost; one that ran beyond it (negative) adds what it took.
   void forgive(double work_seconds);
 
   struct Snapshot {

@@ -54,7 +54,8 @@ class RunAttempt {
       std::filesystem::remove(ckpt_);
     }
     attempts_ = std::max(attempts_, 1);
-    cost_per_strain_ = env.cost.measured_seconds(run.scene) / run.scene.strain;
+    cost_per_strain_ = env.cost.seconds(run.scene, 1.0);
+    planned_strain_ = env.cost.expected_strain(run.scene);
   }
 
   RunEnd execute() {
@@ -183,7 +184,7 @@ class RunAttempt {
     o.dt_halvings = halvings_;
     env_.db.record_done(run_.key, o);   // committed before the checkpoint goes: never lose a result
     std::filesystem::remove(ckpt_);
-    env_.progress.forgive((run_.scene.strain - credited_) * cost_per_strain_);
+    env_.progress.forgive((planned_strain_ - credited_) * cost_per_strain_);
     env_.log.info("run {} done: {} cycles, eta* = {:.6g} +- {:.2g}, {:.1f} s", run_.key, o.result.cycles,
                   o.result.eta_star.total.value, o.result.eta_star.total.err, o.result.wall_seconds);
     return RunEnd::done;
@@ -193,7 +194,7 @@ class RunAttempt {
     RunProgress p = sim ? progress_of(*sim) : RunProgress{};
     env_.db.record_failed(run_.key, why, attempts_, halvings_, p);
     std::filesystem::remove(ckpt_);
-    env_.progress.forgive((run_.scene.strain - credited_) * cost_per_strain_);
+    env_.progress.forgive((planned_strain_ - credited_) * cost_per_strain_);
     env_.log.error("run {} failed: {}", run_.key, why);
     return RunEnd::failed;
   }
@@ -213,7 +214,7 @@ class RunAttempt {
   RunEnvironment& env_;
   std::filesystem::path ckpt_;
   int attempts_, halvings_;
-  double cost_per_strain_ = 0, credited_ = 0;
+  double cost_per_strain_ = 0, planned_strain_ = 0, credited_ = 0;   // planned: the cost model's expected strain
 };
 
 }  // namespace

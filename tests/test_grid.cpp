@@ -6,6 +6,7 @@
 #include <set>
 #include <string>
 
+#include "sweep/cost_model.hpp"
 #include "sweep/grid.hpp"
 #include "sweep/scene_io.hpp"
 
@@ -246,4 +247,35 @@ TEST_CASE("scene JSON round-trips and rejects unknown keys", "[grid][json]") {
   CHECK_THROWS_WITH(scene_from_json({{"phi", "half"}}), Catch::Contains("phi"));
   // Canonical parameters read back to the same run.
   CHECK(run_key(canonical_scene(s)) == run_key(s));
+}
+
+TEST_CASE("the cost model expects a run with a target error to stop at its minimum strain when that leaves enough cycles", "[grid]") {
+  const CostModel cost;
+  Scene s;
+  s.protocol = Protocol::oscillatory;
+  s.min_strain = 300;
+  s.strain = 600;
+  s.gamma0 = 1;   // 4 strain per cycle: 75 cycles at the minimum
+  CHECK(cost.expected_strain(s) == 600);   // no target: to the end
+  s.target_error = 0.02;
+  CHECK(cost.expected_strain(s) == 300);
+  CHECK(cost.measured_seconds(s) == Approx(cost.seconds(s, 300)));
+  s.gamma0 = 10;  // 7.5 cycles at the minimum: no error yet, so the run goes on
+  CHECK(cost.expected_strain(s) == 600);
+  s.gamma0 = 1;
+  s.min_strain = 600;
+  CHECK(cost.expected_strain(s) == 600);
+
+  // The paper grid: the runs of large amplitude go to the cap, the others stop at 300.
+  const Grid paper = load_grid("paper");
+  int at_min = 0, at_cap = 0;
+  double expected = 0, capped = 0;
+  for (const Scene& p : paper.scenes) {
+    (cost.expected_strain(p) == p.min_strain ? at_min : at_cap) += 1;
+    expected += cost.measured_seconds(p);
+    capped += cost.seconds(p, p.strain);
+  }
+  INFO("expected " << expected / 3600 << " core-hours, all at the cap " << capped / 3600 << "; at the minimum " << at_min << ", at the cap " << at_cap);
+  CHECK(at_min > 3 * at_cap);
+  CHECK(expected < 0.7 * capped);
 }
