@@ -277,13 +277,19 @@ void ForceModel::compute_impl(const State& s, const std::vector<Vec3>& u, const 
       }
     };
     int nc = 0;
-    for (int k = 0; k < nq; ++k) {
-      if (apply_lub) gather(k);
-      b.contact[nc] = k;
-      nc += b.h[k] < 0.0;
-    }
-    if (!apply_lub)
+    if (apply_lub) {
+      for (int k = 0; k < nq; ++k) {
+        gather(k);
+        b.contact[nc] = k;
+        nc += b.h[k] < 0.0;
+      }
+    } else {
+      for (int k = 0; k < nq; ++k) {
+        b.contact[nc] = k;
+        nc += b.h[k] < 0.0;
+      }
       for (int c = 0; c < nc; ++c) gather(b.contact[c]);
+    }
 
     // (4) Lubrication.
     if (apply_lub) block_lubrication<Rotation>(b, nq);

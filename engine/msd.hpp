@@ -81,8 +81,10 @@ struct MsdAnalysis {
 // scatter between the cycles of the snapshots: sd over cycles / sqrt(cycles) / mean. Unlike the
 // particle groups it holds the fluctuations all particles share (a rearrangement of the whole
 // box in one cycle moves every group), which in dense sheared states at N = 500 are the larger
-// part (OS gamma0 = 1, phi 0.55, mu 0.5, 40 strain: independent seeds scatter by 2-3 times the
-// group error). NaN with fewer than two cycles or no motion.
+// part (OS gamma0 = 1, phi 0.55, mu 0.5, 10 cycles: independent seeds scatter by four times the
+// group error, and still by 2.3 times the larger of the two, as the through-origin fit weights
+// its longest lags, of which ten cycles hold two independent windows). NaN with fewer than two
+// cycles or no motion.
 std::array<double, 4> cycle_scatter(const std::vector<Snapshot>& snapshots);
 
 // Curve and fit in one pass over the snapshots (the group sums give the curve too). The errors
