@@ -194,9 +194,7 @@ class Implicit final : public Integrator {
       const double zc = s.pos[i].z() - 0.5 * L;
       dx_[i] = dt * Vec3(guess_.segment<3>(6 * i)) + Vec3(gx * zc, gy * zc, 0.0);
     }
-    // Lubrication stress of the new velocities on the configuration they were solved on; the
-    // contact stress gains the springs' implicit increment, and the tangential springs advance
-    // with the new contact-point slip.
+    // Stresses of the new velocities; the tangential springs advance (stress_and_springs).
     Mat3 sl = Mat3::Zero(), sc = Mat3::Zero();
     if (rot) stress_and_springs<true>(ctx, sh1, w_inf, sl, sc);
     else stress_and_springs<false>(ctx, sh1, w_inf, sl, sc);
