@@ -5,6 +5,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "engine/statistics.hpp"
+
 namespace shearfarm {
 
 Snapshot unwrap_snapshot(const Snapshot& previous, const Snapshot& wrapped, const Box& box) {
@@ -184,25 +186,22 @@ std::array<double, 4> cycle_scatter(const std::vector<Snapshot>& snapshots) {
   std::array<double, 4> rel;
   rel.fill(unknown);
   const int cycles = static_cast<int>(snapshots.size()) - 1;
-  if (cycles < 2 || snapshots[0].empty()) return rel;
+  if (cycles < 1 || snapshots[0].empty()) return rel;
   // Mean squared one-cycle displacement of each cycle, total and per direction.
-  std::vector<std::array<double, 4>> m(cycles, {0.0, 0.0, 0.0, 0.0});
+  std::array<std::vector<double>, 4> m;
+  for (auto& v : m) v.assign(cycles, 0.0);
   const double particles = static_cast<double>(snapshots[0].size());
   for (int c = 0; c < cycles; ++c) {
     for (std::size_t i = 0; i < snapshots[c].size(); ++i) {
       const Vec3 dr = (snapshots[c + 1][i] - snapshots[c][i]) / msd_diameter;
-      for (int k = 0; k < 3; ++k) m[c][1 + k] += dr[k] * dr[k];
+      for (int k = 0; k < 3; ++k) m[1 + k][c] += dr[k] * dr[k];
     }
-    for (int k = 1; k < 4; ++k) m[c][k] /= particles;
-    m[c][0] = m[c][1] + m[c][2] + m[c][3];
+    for (int k = 1; k < 4; ++k) m[k][c] /= particles;
+    m[0][c] = m[1][c] + m[2][c] + m[3][c];
   }
   for (int k = 0; k < 4; ++k) {
-    double mean = 0;
-    for (const auto& mc : m) mean += mc[k];
-    mean /= cycles;
-    double ss = 0;
-    for (const auto& mc : m) ss += (mc[k] - mean) * (mc[k] - mean);
-    if (mean > 0) rel[k] = std::sqrt(ss / (cycles - 1) / cycles) / mean;
+    const Estimate e = batch_means(m[k], 0);
+    if (e.value > 0) rel[k] = e.err / e.value;
   }
   return rel;
 }

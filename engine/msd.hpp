@@ -78,12 +78,14 @@ struct MsdAnalysis {
 };
 
 // Relative standard error of the mean one-cycle squared displacement (total, x, y, z) from its
-// scatter between the cycles of the snapshots: sd over cycles / sqrt(cycles) / mean. Unlike the
+// scatter between the cycles of the snapshots: the batch-means error of that series over its
+// mean (engine/statistics.hpp: batches of consecutive cycles, which hold the correlation between
+// neighbouring cycles; unknown with fewer than 8 cycles). Unlike the
 // particle groups it holds the fluctuations all particles share (a rearrangement of the whole
 // box in one cycle moves every group), which in dense sheared states at N = 500 are the larger
 // part (OS gamma0 = 1, phi 0.55, mu 0.5, 10 cycles: independent seeds scatter by four times the
 // group error, and still by 2.3 times the larger of the two, as the through-origin fit weights
-// its longest lags, of which ten cycles hold two independent windows). NaN with fewer than two
+// its longest lags, of which ten cycles hold two independent windows). NaN with fewer than 8
 // cycles or no motion.
 std::array<double, 4> cycle_scatter(const std::vector<Snapshot>& snapshots);
 
