@@ -30,22 +30,14 @@ ForceModel::ForceModel(const Scene& scene, const State& state)
     for (int q = 0; q < nspecies_; ++q) table_[p * nspecies_ + q] = PairCoefficients::make(radii[p], radii[q]);
 }
 
-// (ivdep: the arrays are distinct, which GCC would otherwise check at run time, for too many pairs
-// of arrays to vectorise.)
-void pair_geometry(int n, const double* rx, const double* ry, const double* rz, const double* d2, const double* sum,
+namespace {
+
+// pair_geometry's loop, with or without the logarithms, in one pass. (ivdep: the arrays are
+// distinct, which GCC would otherwise check at run time, for too many pairs of arrays to vectorise.)
+template <bool Logs>
+void geometry_pass(int n, const double* rx, const double* ry, const double* rz, const double* d2, const double* sum,
                    const double* two_over_sum, double h_in, double* nx, double* ny, double* nz, double* h, double* xi,
                    double* lg) {
-  if (!xi) {   // normals and gaps only
-#pragma GCC ivdep
-    for (int k = 0; k < n; ++k) {
-      const double d = std::sqrt(d2[k]);
-      nx[k] = rx[k] / d;
-      ny[k] = ry[k] / d;
-      nz[k] = rz[k] / d;
-      h[k] = d - sum[k];
-    }
-    return;
-  }
 #pragma GCC ivdep
   for (int k = 0; k < n; ++k) {
     const double d = std::sqrt(d2[k]);
@@ -53,9 +45,20 @@ void pair_geometry(int n, const double* rx, const double* ry, const double* rz, 
     ny[k] = ry[k] / d;
     nz[k] = rz[k] / d;
     h[k] = d - sum[k];
-    xi[k] = two_over_sum[k] * std::max(h[k], h_in);
-    lg[k] = -log_positive(xi[k]);
+    if constexpr (Logs) {
+      xi[k] = two_over_sum[k] * std::max(h[k], h_in);
+      lg[k] = -log_positive(xi[k]);
+    }
   }
+}
+
+}  // namespace
+
+void pair_geometry(int n, const double* rx, const double* ry, const double* rz, const double* d2, const double* sum,
+                   const double* two_over_sum, double h_in, double* nx, double* ny, double* nz, double* h, double* xi,
+                   double* lg) {
+  if (xi) geometry_pass<true>(n, rx, ry, rz, d2, sum, two_over_sum, h_in, nx, ny, nz, h, xi, lg);
+  else geometry_pass<false>(n, rx, ry, rz, d2, sum, two_over_sum, h_in, nx, ny, nz, h, xi, lg);
 }
 
 template <bool Rotation>
@@ -327,7 +330,6 @@ void ForceModel::compute_impl(const State& s, const std::vector<Vec3>& u, const 
           Ft = contact.tangential_force(nrm, h, slip, spring_dt, xi);
           b.stick[c] = !contact.sliding(h, xi);
           if (b.stick[c]) {
-            b.stick[c] = 1;
             Ft = contact.midpoint_force(nrm, slip, spring_dt, springs[m], b.slip0[c]);
           } else {
             springs[m] = xi;

@@ -154,9 +154,7 @@ struct Contact {
   Vec3 tangential_force(const Vec3& n, double h, const Vec3& slip, double dt, Vec3& xi) const {
     xi -= n.dot(xi) * n;
     xi += dt * (slip - n.dot(slip) * n);
-    const double cap = mu * kn * std::abs(h);
-    const double f = kt * xi.norm();
-    if (f > cap) xi *= cap / f;
+    cap(h, xi);
     return -kt * xi;
   }
 
@@ -175,15 +173,20 @@ struct Contact {
   void advance_midpoint(const Vec3& n, double h, const Vec3& slip_start, const Vec3& slip_end, double dt, Vec3& xi) const {
     xi += 0.5 * dt * (slip_start + (slip_end - n.dot(slip_end) * n));
     xi -= n.dot(xi) * n;
-    const double cap = mu * kn * std::abs(h);
-    const double f = kt * xi.norm();
-    if (f > cap) xi *= cap / f;
+    cap(h, xi);
   }
 
   // A stiffness k on the contact-point slip s = v_t + (a_i w_i + a_j w_j) x n in the resistance
   // form (F_i = -k s_t): Y^A = k, Y^B = -k a, Y^C = k a a; xa is passed through (a normal stiffness).
   static Resistance slip_resistance(double k, double a_i, double a_j, double xa = 0.0) {
     return {xa, k, -k * a_i, -k * a_j, k * a_i * a_i, k * a_j * a_j, k * a_i * a_j};
+  }
+
+  // Scales the spring back to the Coulomb limit mu kn |h| when its force exceeds it.
+  void cap(double h, Vec3& xi) const {
+    const double limit = mu * kn * std::abs(h);
+    const double f = kt * xi.norm();
+    if (f > limit) xi *= limit / f;
   }
 
   // A spring at its Coulomb limit slides: its force no longer grows with the slip.
