@@ -182,28 +182,76 @@ Diffusivity fit_diffusivity(const std::vector<MsdPoint>& curve,
   return d;
 }
 
-std::array<double, 4> cycle_scatter(const std::vector<Snapshot>& snapshots) {
-  std::array<double, 4> rel;
-  rel.fill(unknown);
-  const int cycles = static_cast<int>(snapshots.size()) - 1;
-  if (cycles < 1 || snapshots[0].empty()) return rel;
-  // Mean squared one-cycle displacement of each cycle, total and per direction.
-  std::array<std::vector<double>, 4> m;
-  for (auto& v : m) v.assign(cycles, 0.0);
-  const double particles = static_cast<double>(snapshots[0].size());
-  for (int c = 0; c < cycles; ++c) {
-    for (std::size_t i = 0; i < snapshots[c].size(); ++i) {
-      const Vec3 dr = (snapshots[c + 1][i] - snapshots[c][i]) / msd_diameter;
-      for (int k = 0; k < 3; ++k) m[1 + k][c] += dr[k] * dr[k];
+std::array<Estimate, 4> cycle_product_fit(const std::vector<Snapshot>& snapshots, double strain_per_cycle,
+                                          int first_lag, int last_lag) {
+  std::array<Estimate, 4> out;
+  const int n = static_cast<int>(snapshots.size()), cycles = n - 1;
+  if (cycles < 1 || snapshots[0].empty() || first_lag < 1 || last_lag > n - 1 || first_lag > last_lag) return out;
+  const int particles = static_cast<int>(snapshots[0].size());
+
+  // The fit is sum_L a_L sum_{t0} sum_{c,c' in [t0, t0+L)} C(c,c'), a_L = gamma_L / (sum gamma^2 (n - L))
+  // (before the factor 1/6 or 1/2), so K(lo, hi) = sum_L a_L count(L), count the windows holding both
+  // cycles: t0 in [max(0, hi-L+1), min(lo, n-1-L)], i.e. min(lo, n-1-L) + min(0, L-1-hi) + 1 for
+  // L > hi - lo. Prefix sums of a_L and L a_L give each K in constant time.
+  double sgg = 0;
+  for (int L = first_lag; L <= last_lag; ++L) sgg += (L * strain_per_cycle) * (L * strain_per_cycle);
+  std::vector<double> p0(last_lag + 2, 0.0), p1(last_lag + 2, 0.0);   // sums over lags below the index
+  for (int L = 0; L <= last_lag; ++L) {
+    const double a = L >= first_lag ? L * strain_per_cycle / (sgg * (n - L)) : 0.0;
+    p0[L + 1] = p0[L] + a;
+    p1[L + 1] = p1[L] + L * a;
+  }
+  auto s0 = [&](int a, int b) { return a > b ? 0.0 : p0[b + 1] - p0[a]; };
+  auto s1 = [&](int a, int b) { return a > b ? 0.0 : p1[b + 1] - p1[a]; };
+  auto kernel = [&](int lo, int hi) {
+    const int a = std::max(first_lag, hi - lo + 1), b = last_lag, m = n - 1 - lo;
+    if (a > b) return 0.0;
+    const double last_origin = lo * s0(a, std::min(b, m)) + (n - 1) * s0(std::max(a, m + 1), b) - s1(std::max(a, m + 1), b);
+    const double first_origin = s1(a, std::min(b, hi)) - (1.0 + hi) * s0(a, std::min(b, hi));
+    return last_origin + first_origin + s0(a, b);
+  };
+
+  // Over separations s = c' - c: the diagonal series C(c,c) (s = 0), and per s > 0 the sums of C and C^2,
+  // for the scatter about the mean at that separation.
+  std::array<std::vector<double>, 4> diagonal;
+  std::array<double, 4> value{0, 0, 0, 0}, off_ss{0, 0, 0, 0};
+  double k2_diagonal = 0, k2_off = 0;
+  int off_dof = 0;
+  for (int s = 0; s < last_lag; ++s) {
+    std::array<double, 4> sum{0, 0, 0, 0}, sum2{0, 0, 0, 0};
+    for (int c = 0; c + s < cycles; ++c) {
+      const double k = kernel(c, c + s);
+      const Snapshot &a0 = snapshots[c], &a1 = snapshots[c + 1], &b0 = snapshots[c + s], &b1 = snapshots[c + s + 1];
+      std::array<double, 4> C{0, 0, 0, 0};
+      for (int i = 0; i < particles; ++i) {
+        const Vec3 da = a1[i] - a0[i], db = b1[i] - b0[i];
+        for (int d = 0; d < 3; ++d) C[1 + d] += da[d] * db[d];
+      }
+      for (int d = 1; d < 4; ++d) C[d] /= particles * msd_diameter * msd_diameter;
+      C[0] = C[1] + C[2] + C[3];
+      for (int d = 0; d < 4; ++d) {
+        value[d] += (s == 0 ? 1 : 2) * k * C[d];
+        if (s == 0) diagonal[d].push_back(C[d]);
+        sum[d] += C[d];
+        sum2[d] += C[d] * C[d];
+      }
+      (s == 0 ? k2_diagonal : k2_off) += k * k;
     }
-    for (int k = 1; k < 4; ++k) m[k][c] /= particles;
-    m[0][c] = m[1][c] + m[2][c] + m[3][c];
+    const int pairs = cycles - s;
+    if (s == 0 || pairs < 2) continue;
+    for (int d = 0; d < 4; ++d) off_ss[d] += std::max(0.0, sum2[d] - sum[d] * sum[d] / pairs);
+    off_dof += pairs - 1;
   }
-  for (int k = 0; k < 4; ++k) {
-    const Estimate e = batch_means(m[k], 0);
-    if (e.value > 0) rel[k] = e.err / e.value;
+  constexpr std::array<double, 4> dims{6.0, 2.0, 2.0, 2.0};
+  for (int d = 0; d < 4; ++d) {
+    out[d].value = value[d] / dims[d];
+    // The diagonal's variance per cycle from its batch means (neighbouring cycles correlate).
+    const Estimate bm = batch_means(diagonal[d], 0);
+    const double v_diagonal = bm.err * bm.err * cycles;
+    const double v_off = off_dof > 0 ? off_ss[d] / off_dof : (last_lag > 1 ? unknown : 0.0);
+    out[d].err = std::sqrt(k2_diagonal * v_diagonal + 4 * k2_off * v_off) / dims[d];
   }
-  return rel;
+  return out;
 }
 
 MsdAnalysis analyse_msd(const std::vector<Snapshot>& snapshots, double strain_per_cycle,
@@ -212,12 +260,11 @@ MsdAnalysis analyse_msd(const std::vector<Snapshot>& snapshots, double strain_pe
   const GroupSums g = accumulate(snapshots, max_lag, msd_groups);
   a.curve = to_curve(g, strain_per_cycle, all_groups(g));
   a.fit = fit_diffusivity(a.curve, group_curves(g, strain_per_cycle));
-  // The scatter between cycles holds what all particles share, which the groups miss: the larger.
-  const std::array<double, 4> rel = cycle_scatter(snapshots);
+  // The cycle products hold what neighbouring particles share, which the groups miss: the larger.
+  const std::array<Estimate, 4> cycle = cycle_product_fit(snapshots, strain_per_cycle, a.fit.first_lag, a.fit.last_lag);
   std::array<Estimate*, 4> out{&a.fit.D_eff, &a.fit.D_x, &a.fit.D_y, &a.fit.D_z};
   for (int k = 0; k < 4; ++k)
-    if (std::isfinite(rel[k]) && std::isfinite(out[k]->value) && !(out[k]->err >= rel[k] * out[k]->value))
-      out[k]->err = rel[k] * out[k]->value;
+    if (std::isfinite(cycle[k].err) && !(out[k]->err >= cycle[k].err)) out[k]->err = cycle[k].err;
   return a;
 }
 

@@ -59,7 +59,8 @@ struct Diffusivity {
 // Errors: each group curve is fitted the same way and err = sd(group D) / sqrt(groups), the
 // scatter of estimates from disjoint particle sets. It is robust to the strong correlation
 // between the lags of one curve, which a least-squares residual error would ignore; it misses
-// what all particles share (collective rearrangements), which analyse_msd adds (cycle_scatter).
+// what neighbouring particles share (collective rearrangements), which analyse_msd adds
+// (cycle_product_fit).
 // Without at least two group curves the errors are NaN.
 // slope: least-squares slope of ln MSD against ln gamma_t over the fitted lags; NaN when any
 // fitted MSD is below msd_floor (an absorbing state: no motion to take a power of) or fewer than
@@ -77,20 +78,26 @@ struct MsdAnalysis {
   Diffusivity fit;
 };
 
-// Relative standard error of the mean one-cycle squared displacement (total, x, y, z) from its
-// scatter between the cycles of the snapshots: the batch-means error of that series over its
-// mean (engine/statistics.hpp: batches of consecutive cycles, which hold the correlation between
-// neighbouring cycles; unknown with fewer than 8 cycles). Unlike the
-// particle groups it holds the fluctuations all particles share (a rearrangement of the whole
-// box in one cycle moves every group), which in dense sheared states at N = 500 are the larger
-// part (OS gamma0 = 1, phi 0.55, mu 0.5, 10 cycles: independent seeds scatter by four times the
-// group error, and still by 2.3 times the larger of the two, as the through-origin fit weights
-// its longest lags, of which ten cycles hold two independent windows). NaN with fewer than 8
-// cycles or no motion.
-std::array<double, 4> cycle_scatter(const std::vector<Snapshot>& snapshots);
+// The through-origin fits of fit_diffusivity over lags first_lag..last_lag, and their standard
+// errors, from the one-cycle displacements dr_i(c) of the snapshots (cycle c from snapshot c to
+// c + 1). Every MSD of the fit is a sum of their products, so the fit is a quadratic form
+// D = sum_{c,c'} K(c,c') C(c,c') in C(c,c') = (1/N) sum_i dr_i(c) dr_i(c') (per direction, in d^2),
+// with a kernel K fixed by the lags and origins. Its variance is taken from the scatter of the C's:
+// the diagonal C(c,c), the mean squared one-cycle displacement, with its batch-means variance
+// between cycles (engine/statistics.hpp: batches of neighbouring cycles hold their correlation;
+// unknown with fewer than 8 cycles), and the products of different cycles with their scatter about
+// the mean at each separation c' - c, pooled over the separations. Unlike the particle groups of
+// fit_diffusivity this holds the motion that neighbouring particles share: a rearrangement of a
+// region moves the members of every group alike, and its products with the region's motion in other
+// cycles average out over the regions, not over the particles. These products are most of the
+// error of the long lags, which the fit weights most (OS gamma0 = 1, phi 0.55, mu 0.5, N = 500,
+// 10 cycles: independent seeds scatter by four times the group error, and by 2.3 times the
+// scatter of the one-cycle displacements alone). Value: the fit itself, up to rounding.
+std::array<Estimate, 4> cycle_product_fit(const std::vector<Snapshot>& snapshots, double strain_per_cycle,
+                                          int first_lag, int last_lag);
 
 // Curve and fit in one pass over the snapshots (the group sums give the curve too). The errors
-// of the fit are the larger of the group error (fit_diffusivity) and D times cycle_scatter.
+// of the fit are the larger of the group error (fit_diffusivity) and that of cycle_product_fit.
 MsdAnalysis analyse_msd(const std::vector<Snapshot>& snapshots, double strain_per_cycle,
                         int max_lag = -1);
 

@@ -142,6 +142,15 @@ TEST_CASE("isotropic random walk through Lees-Edwards wrapping recovers D_eff") 
   // The one-cycle MSD is 6 D gamma by construction (known to ~1.2% with 1e5 samples).
   CHECK(a.curve[0].msd == Approx(6 * D * strain_per_cycle).epsilon(0.05));
 
+  // The fit as a quadratic form in the products of one-cycle displacements is the same fit (here
+  // with the first tenth of the lags left out), direction by direction.
+  const std::array<Estimate, 4> q = cycle_product_fit(unwrapped, strain_per_cycle, a.fit.first_lag, a.fit.last_lag);
+  CHECK(q[0].value == Approx(a.fit.D_eff.value).epsilon(1e-12));
+  CHECK(q[1].value == Approx(a.fit.D_x.value).epsilon(1e-12));
+  CHECK(q[3].value == Approx(a.fit.D_z.value).epsilon(1e-12));
+  // Independent walks: its error is the groups' (both estimate one scatter; 8 groups know it to ~25%).
+  CHECK(q[0].err == Approx(a.fit.D_eff.err).epsilon(0.5));
+
   // The analysis on the truth is the same analysis.
   const MsdAnalysis t = analyse_msd(w.truth, strain_per_cycle);
   CHECK(t.fit.D_eff.value == Approx(a.fit.D_eff.value).epsilon(1e-9));
@@ -252,4 +261,44 @@ TEST_CASE("D_eff error holds the fluctuations that all particles share") {
   CHECK(scatter / mean(group_errors) > 2.5);
   CHECK(scatter / mean(errors) > 0.6);
   CHECK(scatter / mean(errors) < 1.6);
+}
+
+TEST_CASE("D_eff error holds the displacements that neighbouring particles share") {
+  // Collective motion in space: the particles fall into eight regions (blocks of indices, so that
+  // every particle group holds all of them) whose members share one random step per region and
+  // cycle (variance 0.05 d^2 per direction) besides their own (0.01). The products of one
+  // region's steps in different cycles average out over the regions, not over the particles, so
+  // the long lags of the fit carry a scatter that neither the groups nor the one-cycle
+  // displacements see (the scatter between runs was 3.0 times an error from those two); the
+  // quoted error must follow the scatter between runs.
+  constexpr int runs = 60, cycles = 40, particles = 200, regions = 8;
+  constexpr double shared = 0.05, own = 0.01;
+  std::mt19937_64 rng(5);
+  std::normal_distribution<double> unit(0.0, 1.0);
+  const double truth = 3 * (shared + own) / (6 * strain_per_cycle);
+  std::vector<double> values, errors;
+  for (int r = 0; r < runs; ++r) {
+    std::vector<Snapshot> s(cycles + 1, Snapshot(particles, Vec3::Zero()));
+    for (int c = 0; c < cycles; ++c) {
+      std::array<Vec3, regions> g;
+      for (Vec3& v : g) v = std::sqrt(shared) * msd_diameter * Vec3(unit(rng), unit(rng), unit(rng));
+      for (int i = 0; i < particles; ++i)
+        s[c + 1][i] = s[c][i] + g[i * regions / particles] +
+                      std::sqrt(own) * msd_diameter * Vec3(unit(rng), unit(rng), unit(rng));
+    }
+    const MsdAnalysis a = analyse_msd(s, strain_per_cycle);
+    values.push_back(a.fit.D_eff.value);
+    errors.push_back(a.fit.D_eff.err);
+    const double q = cycle_product_fit(s, strain_per_cycle, a.fit.first_lag, a.fit.last_lag)[0].value;
+    CHECK(q == Approx(a.fit.D_eff.value).epsilon(1e-12));
+  }
+  double m = 0, e = 0;
+  for (int r = 0; r < runs; ++r) m += values[r] / runs, e += errors[r] / runs;
+  double ss = 0;
+  for (double v : values) ss += (v - m) * (v - m);
+  const double scatter = std::sqrt(ss / (runs - 1));
+  INFO("mean " << m << " truth " << truth << " scatter " << scatter << " quoted " << e);
+  CHECK(std::abs(m - truth) < 3 * scatter / std::sqrt(runs));
+  CHECK(scatter / e > 0.6);
+  CHECK(scatter / e < 1.6);
 }
