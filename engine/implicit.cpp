@@ -24,10 +24,13 @@
 // advance with the slip of the new velocities. Positions then advance with the exact affine strain
 // increment plus dt u~. The inertialess limit (St -> 0) drops M/dt: R U~ = F, the resistance
 // formulation of Stokesian-dynamics-type codes. Solved by conjugate gradients, matrix-free,
-// warm-started from the previous step, with a block-Jacobi preconditioner: each particle's 6x6
+// warm-started from the previous step, with a block-Jacobi preconditioner: each particle's
 // diagonal block (drag plus the resistances of all its lubricating neighbours, which near
 // contact exceed the drag a thousandfold) carries most of the stiffness, so scaling by its
-// inverse leaves a well-conditioned coupling between neighbours.
+// inverse leaves a well-conditioned coupling between neighbours. Its translational and
+// rotational 3x3 parts are inverted apart, leaving out their coupling Y^B: the whole 6x6 block
+// saved 4% of the iterations (6.6 against 6.9 per step, OS gamma0 1, phi 0.55, mu 0.5, N 500) but
+// cost 8-10% more per step in its inversion and application.
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -41,64 +44,31 @@ namespace shearfarm {
 
 namespace {
 
-using Mat6 = Eigen::Matrix<double, 6, 6>;
 
 Resistance operator+(const Resistance& a, const Resistance& b) {
   return {a.xa + b.xa, a.ya + b.ya, a.yb_ii + b.yb_ii, a.yb_ji + b.yb_ji, a.yc_ii + b.yc_ii, a.yc_jj + b.yc_jj, a.yc_ij + b.yc_ij};
 }
 
-// The inverses of `lanes` symmetric positive definite 6x6 blocks by their LDL^T factors (unit
-// lower L): A^-1 = L^-T D^-1 L^-1, six divisions and no square roots, on plain arrays in loops
-// unrolled at compile time, with the blocks side by side in the innermost index so that the
-// arithmetic runs across them in vector lanes (one block's factorisation is a chain of dependent
-// operations; each lane takes the operations of one block alone, so the same bits). Eigen's
-// generic dynamic-size paths cost more than the whole solve here, rolled loops twice the time of
-// these.
-#define SHEARFARM_UNROLL _Pragma("GCC unroll 6")
-inline constexpr int lanes = 4;
-using Lanes = double[lanes];
-void spd_inverse(const Lanes (&a)[6][6], Mat6* out) {
-  Lanes l[6][6], dd[6], dinv[6];
-  SHEARFARM_UNROLL for (int j = 0; j < 6; ++j) {
-    Lanes d;
-    for (int g = 0; g < lanes; ++g) d[g] = a[j][j][g];
-    SHEARFARM_UNROLL for (int k = 0; k < j; ++k)
-      for (int g = 0; g < lanes; ++g) d[g] -= l[j][k][g] * l[j][k][g] * dd[k][g];
-    bool positive = true;
-    for (int g = 0; g < lanes; ++g) positive &= d[g] > 0;
-    if (!positive) throw InstabilityError("implicit solver: a diagonal block is not positive definite");
-    for (int g = 0; g < lanes; ++g) {
-      dd[j][g] = d[g];
-      dinv[j][g] = 1.0 / d[g];
-    }
-    SHEARFARM_UNROLL for (int i = j + 1; i < 6; ++i) {
-      Lanes t;
-      for (int g = 0; g < lanes; ++g) t[g] = a[i][j][g];
-      SHEARFARM_UNROLL for (int k = 0; k < j; ++k)
-        for (int g = 0; g < lanes; ++g) t[g] -= l[i][k][g] * l[j][k][g] * dd[k][g];
-      for (int g = 0; g < lanes; ++g) l[i][j][g] = t[g] * dinv[j][g];
-    }
-  }
-  Lanes m[6][6];   // L^-1 below its unit diagonal
-  SHEARFARM_UNROLL for (int j = 0; j < 6; ++j)
-    SHEARFARM_UNROLL for (int i = j + 1; i < 6; ++i) {
-      Lanes t = {};
-      SHEARFARM_UNROLL for (int k = j; k < i; ++k)
-        for (int g = 0; g < lanes; ++g) t[g] -= l[i][k][g] * (k == j ? 1.0 : m[k][j][g]);
-      for (int g = 0; g < lanes; ++g) m[i][j][g] = t[g];
-    }
-  SHEARFARM_UNROLL for (int i = 0; i < 6; ++i)
-    SHEARFARM_UNROLL for (int j = 0; j <= i; ++j) {
-      Lanes t = {};
-      SHEARFARM_UNROLL for (int k = i; k < 6; ++k)
-        for (int g = 0; g < lanes; ++g) t[g] += (k == i ? 1.0 : m[k][i][g]) * (k == j ? 1.0 : m[k][j][g]) * dinv[k][g];
-      for (int g = 0; g < lanes; ++g) {
-        out[g](i, j) = t[g];
-        out[g](j, i) = t[g];
-      }
-    }
+// The inverse of a symmetric 3x3 matrix (xx, yy, zz, xy, xz, yz) by its cofactors, in the same
+// order; false unless it is positive definite (Sylvester: leading minors xx, xx yy - xy^2 and the
+// determinant positive).
+bool spd_inverse3(const double (&a)[6], double (&inv)[6]) {
+  const double xx = a[0], yy = a[1], zz = a[2], xy = a[3], xz = a[4], yz = a[5];
+  const double c_xx = yy * zz - yz * yz, c_yy = xx * zz - xz * xz, c_zz = xx * yy - xy * xy;
+  const double c_xy = xz * yz - xy * zz, c_xz = xy * yz - yy * xz, c_yz = xy * xz - xx * yz;
+  const double det = (xx * c_xx + xy * c_xy) + xz * c_xz;
+  if (!(xx > 0 && c_zz > 0 && det > 0)) return false;
+  const double r = 1.0 / det;
+  inv[0] = c_xx * r, inv[1] = c_yy * r, inv[2] = c_zz * r, inv[3] = c_xy * r, inv[4] = c_xz * r, inv[5] = c_yz * r;
+  return true;
 }
-#undef SHEARFARM_UNROLL
+
+// y = A x for a symmetric 3x3 A as (xx, yy, zz, xy, xz, yz).
+inline void sym3_apply(const double* a, const double* x, double* y) {
+  y[0] = (a[0] * x[0] + a[3] * x[1]) + a[4] * x[2];
+  y[1] = (a[3] * x[0] + a[1] * x[1]) + a[5] * x[2];
+  y[2] = (a[4] * x[0] + a[5] * x[1]) + a[2] * x[2];
+}
 
 class Implicit final : public Integrator {
  public:
@@ -171,20 +141,12 @@ class Implicit final : public Integrator {
     }
     if (rot) add_imposed<true>(sh1, w_inf);
     else add_imposed<false>(sh1, w_inf);
-    // Assemble and invert the (symmetric positive definite) diagonal blocks once per step.
-    // (lanes blocks at a time; a last group short of lanes is completed with unit blocks)
-    inv_.resize(n + lanes - 1);
-    for (int i0 = 0; i0 < n; i0 += lanes) {
-      Lanes d[6][6];
-      for (int g = 0; g < lanes; ++g) {
-        double dg[6][6];
-        if (i0 + g < n) blocks_[i0 + g].assemble(self_[i0 + g][0], self_[i0 + g][1], rot, dg);
-        else DiagonalSums{}.assemble(1.0, 1.0, false, dg);
-        for (int r = 0; r < 6; ++r)
-          for (int c = 0; c < 6; ++c) d[r][c][g] = dg[r][c];
-      }
-      spd_inverse(d, &inv_[i0]);
-    }
+    // Invert the translational and rotational diagonal blocks once per step.
+    inv_.resize(n);
+    for (int i = 0; i < n; ++i)
+      if (!blocks_[i].invert(self_[i][0], self_[i][1], rot, inv_[i]))
+        throw InstabilityError("implicit solver: the diagonal block of particle " + std::to_string(i) +
+                               " is not positive definite at step " + std::to_string(ctx.step));
 
     solve(ctx);
 
@@ -336,10 +298,6 @@ class Implicit final : public Integrator {
     dj.ya += res.ya;
     di.yc += res.yc_ii;
     dj.yc += res.yc_jj;
-    for (int k = 0; k < 3; ++k) {
-      di.uw[k] += res.yb_ii * n[k];
-      dj.uw[k] -= res.yb_ji * n[k];
-    }
   }
 
   // lubrication_columns over the step's pairs in blocks of op_block, with resistances rc and the
@@ -492,7 +450,12 @@ class Implicit final : public Integrator {
 
   void precondition(const Eigen::VectorXd& r, Eigen::VectorXd& z) const {
     z.resize(r.size());
-    for (std::size_t i = 0; i < self_.size(); ++i) z.segment<6>(6 * i) = inv_[i] * r.segment<6>(6 * i);
+    const double* rp = r.data();
+    double* zp = z.data();
+    for (std::size_t i = 0; i < self_.size(); ++i) {
+      sym3_apply(inv_[i].data(), rp + 6 * i, zp + 6 * i);
+      sym3_apply(inv_[i].data() + 6, rp + 6 * i + 3, zp + 6 * i + 3);
+    }
   }
 
   // Conjugate gradients from the warm start in guess_ (warm_start), which it leaves the solution.
@@ -542,24 +505,28 @@ class Implicit final : public Integrator {
   // [sum Y^B_ii n]x (for j, -Y^B_ji), w-u its transpose; w-w: (sum Y^C) I - sum Y^C n n.
   // Symmetric parts as (xx, yy, zz, xy, xz, yz).
   struct DiagonalSums {
-    double uu[6] = {}, ww[6] = {}, uw[3] = {}, ya = 0, yc = 0;
-    void assemble(double translation, double rotation, bool rot, double (&d)[6][6]) const {
-      static constexpr int row[6] = {0, 1, 2, 0, 0, 1}, col[6] = {0, 1, 2, 1, 2, 2};
+    double uu[6] = {}, ww[6] = {}, ya = 0, yc = 0;
+    // The inverses of the u-u and w-w blocks (translation, rotation: the diagonal mass/dt plus
+    // drag), as two symmetric 3x3 (xx, yy, zz, xy, xz, yz); false unless both are positive
+    // definite. Without rotation the w-w block is the placeholder rotation * I.
+    bool invert(double translation, double rotation, bool rot, std::array<double, 12>& out) const {
+      double t[6], w[6], ti[6], wi[6];
       for (int k = 0; k < 6; ++k) {
-        d[row[k]][col[k]] = d[col[k]][row[k]] = uu[k];
-        d[3 + row[k]][3 + col[k]] = d[3 + col[k]][3 + row[k]] = rot ? -ww[k] : 0.0;
+        t[k] = uu[k];
+        w[k] = rot ? -ww[k] : 0.0;
       }
       for (int k = 0; k < 3; ++k) {
-        d[k][k] += translation + ya;
-        d[3 + k][3 + k] += rotation + (rot ? yc : 0.0);
+        t[k] += translation + ya;
+        w[k] += rotation + (rot ? yc : 0.0);
       }
-      const double cx[3][3] = {{0, -uw[2], uw[1]}, {uw[2], 0, -uw[0]}, {-uw[1], uw[0], 0}};
-      for (int a = 0; a < 3; ++a)
-        for (int b = 0; b < 3; ++b) d[a][3 + b] = d[3 + b][a] = rot ? cx[a][b] : 0.0;
+      if (!spd_inverse3(t, ti) || !spd_inverse3(w, wi)) return false;
+      std::copy(ti, ti + 6, out.begin());
+      std::copy(wi, wi + 6, out.begin() + 6);
+      return true;
     }
   };
   std::vector<DiagonalSums> blocks_;
-  std::vector<Mat6, Eigen::aligned_allocator<Mat6>> inv_;
+  std::vector<std::array<double, 12>> inv_;
   // The operator's data, laid out for its loop: per particle the translational and rotational
   // diagonal (mass/dt plus drag), per pair (Couplings) its particles and resistances.
   std::vector<std::array<double, 2>> self_;
