@@ -44,7 +44,6 @@ namespace shearfarm {
 
 namespace {
 
-
 Resistance operator+(const Resistance& a, const Resistance& b) {
   return {a.xa + b.xa, a.ya + b.ya, a.yb_ii + b.yb_ii, a.yb_ji + b.yb_ji, a.yc_ii + b.yc_ii, a.yc_jj + b.yc_jj, a.yc_ij + b.yc_ij};
 }
@@ -146,7 +145,8 @@ class Implicit final : public Integrator {
     for (int i = 0; i < n; ++i)
       if (!blocks_[i].invert(self_[i][0], self_[i][1], rot, inv_[i]))
         throw InstabilityError("implicit solver: the diagonal block of particle " + std::to_string(i) +
-                               " is not positive definite at step " + std::to_string(ctx.step));
+                               " is not positive definite at step " + std::to_string(ctx.step) + ", strain (" +
+                               std::to_string(s.strain[0]) + ", " + std::to_string(s.strain[1]) + ")");
 
     solve(ctx);
 
@@ -501,9 +501,8 @@ class Implicit final : public Integrator {
   ForceResult out_;
   std::vector<ResistancePair> pairs_;
   // A particle's diagonal block from its pairs: u-u: X^A n n + Y^A (I - n n) summed, i.e.
-  // sum (X^A - Y^A) n n + (sum Y^A) I; u-w: F_i = ... - Y^B_ii [n]x w_i, so R_{u_i w_i} =
-  // [sum Y^B_ii n]x (for j, -Y^B_ji), w-u its transpose; w-w: (sum Y^C) I - sum Y^C n n.
-  // Symmetric parts as (xx, yy, zz, xy, xz, yz).
+  // sum (X^A - Y^A) n n + (sum Y^A) I; w-w: (sum Y^C) I - sum Y^C n n (the u-w coupling Y^B is left
+  // out of the preconditioner). Symmetric parts as (xx, yy, zz, xy, xz, yz).
   struct DiagonalSums {
     double uu[6] = {}, ww[6] = {}, ya = 0, yc = 0;
     // The inverses of the u-u and w-w blocks (translation, rotation: the diagonal mass/dt plus
