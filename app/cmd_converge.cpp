@@ -175,18 +175,19 @@ void converge(const ConvergeOptions& o) {
           store(rows.back(), false);
         }
       }
-      std::cout << fmt::format("{:<12} {:>10} {:>9} {:>10} {:>16} {:>8} {:>16} {:>8} {:>14} {:>8} {:>14}\n", "integrator",
-                               "dt", "wall_s", "strain/s", "eta*", "dev/sig", "N2", "dev/sig", "Z", "dev/sig", "D_eff");
+      std::cout << fmt::format("{:<12} {:>10} {:>9} {:>10} {:>16} {:>8} {:>16} {:>8} {:>14} {:>8} {:>20} {:>8}\n", "integrator",
+                               "dt", "wall_s", "strain/s", "eta*", "dev/sig", "N2", "dev/sig", "Z", "dev/sig", "D_eff", "dev/sig");
       for (std::size_t k = 0; k < rows.size(); ++k) {
         const Row& w = rows[k];
         if (!w.error.empty()) {
           std::cout << fmt::format("{:<12} {:>10.4g} failed: {}\n", w.integrator, w.dt, w.error);
         } else {
-          std::cout << fmt::format("{:<12} {:>10.4g} {:>9.1f} {:>10.4g} {:>9.4f}±{:<6.4f} {:>8.2f} {:>9.4f}±{:<6.4f} {:>8.2f} {:>7.4f}±{:<6.4f} {:>8.2f} {:>14.4g}{}\n",
+          std::cout << fmt::format("{:<12} {:>10.4g} {:>9.1f} {:>10.4g} {:>9.4f}±{:<6.4f} {:>8.2f} {:>9.4f}±{:<6.4f} {:>8.2f} {:>7.4f}±{:<6.4f} {:>8.2f} {:>10.4g}±{:<9.3g} {:>8.2f}{}\n",
                                    w.integrator, w.dt, w.wall, w.strain_per_second, w.r.eta_star.total.value, w.r.eta_star.total.err,
                                    deviation_sigma(w.r.eta_star.total, ref.r.eta_star.total), w.r.N2.total.value, w.r.N2.total.err,
                                    deviation_sigma(w.r.N2.total, ref.r.N2.total), w.r.Z.value, w.r.Z.err, deviation_sigma(w.r.Z, ref.r.Z),
-                                   w.r.D_eff.value, k == 0 ? "  (reference)" : "");
+                                   w.r.D_eff.value, w.r.D_eff.err, deviation_sigma(w.r.D_eff, ref.r.D_eff),
+                                   k == 0 ? "  (reference)" : "");
         }
       }
     }
