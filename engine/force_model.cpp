@@ -137,7 +137,7 @@ void block_lubrication(PairBlock& b, int n) {
 
 void ForceModel::compute(const State& s, const std::vector<Vec3>& u, const std::vector<Vec3>& w,
                          const ShearState& shear, NeighbourList& nl, double spring_dt, ForceMode mode,
-                         ForceResult& out, std::vector<ResistancePair>* resistance, long long step) const {
+                         ForceResult& out, ResistanceRecord* resistance, long long step) const {
   // The midpoint springs get their own instantiation (with friction only: they are tangential), so
   // that the explicit step's loop stays as it was (sharing it slowed that step by 15%).
   const bool midpoint = mode == ForceMode::contacts_midpoint_and_record;
@@ -158,7 +158,7 @@ void ForceModel::compute(const State& s, const std::vector<Vec3>& u, const std::
 template <bool Friction, bool Rotation, bool Midpoint>
 void ForceModel::compute_impl(const State& s, const std::vector<Vec3>& u, const std::vector<Vec3>& w,
                               const ShearState& shear, NeighbourList& nl, double spring_dt, ForceMode mode,
-                              ForceResult& out, std::vector<ResistancePair>* resistance, long long step) const {
+                              ForceResult& out, ResistanceRecord* resistance, long long step) const {
   const int n = s.size();
   const double L = s.box.L;
   out.force.resize(n);
@@ -195,9 +195,12 @@ void ForceModel::compute_impl(const State& s, const std::vector<Vec3>& u, const 
   const Vec3 image_velocity(shear.rate[0] * L, shear.rate[1] * L, 0.0);  // of the upper image: u_j - k_z (g L)
   const auto& pairs = nl.pairs();
   // The record is written in place over the entries of earlier steps (grown, never shrunk, so
-  // that nothing is allocated or initialised per step); out.recorded says how many are valid.
-  std::size_t nrec = 0;
-  if (resistance && resistance->size() < pairs.size()) resistance->resize(pairs.size());
+  // that nothing is allocated or initialised per step).
+  std::size_t nrec = 0, nspr = 0;
+  if (resistance && resistance->pairs.size() < pairs.size()) {
+    resistance->pairs.resize(pairs.size());
+    resistance->springs.resize(pairs.size());
+  }
   auto& springs = nl.springs();
   const Box box = s.box;   // local copies: the force stores below cannot alias them
   const Lubrication lub = lub_;
@@ -389,28 +392,35 @@ void ForceModel::compute_impl(const State& s, const std::vector<Vec3>& u, const 
     if (resistance) {
       for (int k = 0, c = 0; k < nq; ++k) {
         const PairCoefficients& cf = table[b.coef[k]];
-        ResistancePair& rec = (*resistance)[nrec++];
+        ResistancePair& rec = resistance->pairs[nrec++];
         rec.i = b.i[k];
         rec.j = b.j[k];
         rec.r = Vec3(b.rx[k], b.ry[k], b.rz[k]);
-        rec.spring = Resistance{};
         rec.contact = -1;
+        rec.spring = -1;
         rec.h = b.h[k];
         if (c < nc && b.contact[c] == k) {
           ++c;
+          auto record_springs = [&]() -> SpringRecord& {
+            rec.contact = b.m[k];
+            rec.spring = static_cast<int>(nspr);
+            SpringRecord& sr = resistance->springs[nspr++];
+            sr.stiffness = Resistance{};
+            return sr;
+          };
           if constexpr (Midpoint) {   // a sticking spring: its stiffness times dt/4 on the new slip
             if (b.stick[c - 1]) {
-              rec.contact = b.m[k];
-              rec.slip0 = b.slip0[c - 1];
-              rec.spring = Contact::slip_resistance(0.25 * spring_dt * contact.kt, cf.a_i, cf.a_j);
+              SpringRecord& sr = record_springs();
+              sr.slip0 = b.slip0[c - 1];
+              sr.stiffness = Contact::slip_resistance(0.25 * spring_dt * contact.kt, cf.a_i, cf.a_j);
             }
             continue;
           }
           if (!implicit_springs) continue;   // explicit springs: they advanced in (5)
-          rec.contact = b.m[k];
-          rec.spring.xa = implicit_dt * contact.kn;
+          SpringRecord& sr = record_springs();
+          sr.stiffness.xa = implicit_dt * contact.kn;
           if (Friction && !contact.sliding(b.h[k], springs[b.m[k]]))
-            rec.spring = Contact::slip_resistance(implicit_dt * contact.kt, cf.a_i, cf.a_j, rec.spring.xa);
+            sr.stiffness = Contact::slip_resistance(implicit_dt * contact.kt, cf.a_i, cf.a_j, sr.stiffness.xa);
         }
       }
     }
@@ -420,7 +430,10 @@ void ForceModel::compute_impl(const State& s, const std::vector<Vec3>& u, const 
     out.torque[cur] = t_cur;
   }
   out.contacts = contacts;
-  out.recorded = nrec;
+  if (resistance) {
+    resistance->pairs_size = nrec;
+    resistance->springs_size = nspr;
+  }
   const double inv_v = 1.0 / s.box.volume();
   out.stress_lubrication = sl * inv_v;
   out.stress_contact = sc * inv_v;

@@ -13,18 +13,31 @@
 namespace shearfarm {
 
 // A lubricating pair handed to implicit integrators, which take its lubrication resistances at
-// their own (mid-step) configuration of it. For a pair in contact, `spring` holds spring_dt times
-// the stiffness of its contact springs in the resistance form (normal kn in X^A; a sticking
-// tangential spring kt on the contact-point slip in Y^A, Y^B, Y^C), so that an integrator can take
-// the spring forces at the new velocity: F(x^n + dt u) = F(x^n) - dt K u to first order (backward
-// Euler on the springs).
+// their own (mid-step) configuration of it.
 struct ResistancePair {
   int i, j;
-  Vec3 r;           // separation r_j - r_i (minimum image) at x^n
-  Resistance spring{};
-  Vec3 slip0 = Vec3::Zero();   // a midpoint spring: its tangential contact-point slip at the start of the step
-  int contact = -1; // index of the pair in the neighbour list when in contact, else -1
-  double h = 0;     // gap
+  int contact = -1;  // index of the pair in the neighbour list when its springs are recorded, else -1
+  int spring = -1;   // then the index of its SpringRecord
+  Vec3 r;            // separation r_j - r_i (minimum image) at x^n
+  double h = 0;      // gap
+};
+// The contact springs of a recorded pair: spring_dt times their stiffness in the resistance form
+// (normal kn in X^A; a sticking tangential spring kt on the contact-point slip in Y^A, Y^B, Y^C),
+// so that an integrator can take the spring forces at the new velocity: F(x^n + dt u) = F(x^n) -
+// dt K u to first order (backward Euler on the springs); with midpoint springs, the start-of-step
+// tangential slip.
+struct SpringRecord {
+  Resistance stiffness{};
+  Vec3 slip0 = Vec3::Zero();
+};
+// The record of one force computation: its lubricating pairs, in list order, and the springs of
+// those in contact, apart (a few of them), so that the passes over all pairs read little. The
+// arrays grow and never shrink (nothing is allocated per step); the first `pairs_size` and
+// `springs_size` entries are valid.
+struct ResistanceRecord {
+  std::vector<ResistancePair> pairs;
+  std::vector<SpringRecord> springs;
+  std::size_t pairs_size = 0, springs_size = 0;
 };
 
 struct ForceResult {
@@ -33,7 +46,6 @@ struct ForceResult {
   Mat3 stress_contact = Mat3::Zero();
   int contacts = 0;
   double drag_power = 0;
-  std::size_t recorded = 0;   // valid entries at the front of the resistance record
 };
 
 namespace detail {
@@ -109,7 +121,7 @@ class ForceModel {
   // Throws InstabilityError on a non-finite force or an overlap beyond the allowed fraction.
   void compute(const State& s, const std::vector<Vec3>& u, const std::vector<Vec3>& w,
                const ShearState& shear, NeighbourList& nl, double spring_dt, ForceMode mode,
-               ForceResult& out, std::vector<ResistancePair>* resistance, long long step) const;
+               ForceResult& out, ResistanceRecord* resistance, long long step) const;
 
   // Imposed flow at a point: U_inf = g (z - L/2), W_inf = (-g_yz/2, g_xz/2, 0).
   static Vec3 flow_velocity(const ShearState& sh, double z, double L) {
@@ -125,7 +137,7 @@ class ForceModel {
   template <bool Friction, bool Rotation, bool Midpoint>
   void compute_impl(const State& s, const std::vector<Vec3>& u, const std::vector<Vec3>& w,
                     const ShearState& shear, NeighbourList& nl, double spring_dt, ForceMode mode,
-                    ForceResult& out, std::vector<ResistancePair>* resistance, long long step) const;
+                    ForceResult& out, ResistanceRecord* resistance, long long step) const;
 
   Lubrication lub_;
   Contact contact_;

@@ -105,7 +105,7 @@ class Implicit final : public Integrator {
     // Contacts at x^n; implicit springs stay frozen and their stiffness (times dt) joins the resistance.
     ctx.forces.compute(s, s.vel, s.spin, sh1, ctx.neighbours, dt,
                        inertialess_ ? ForceMode::contacts_implicit_and_record : ForceMode::contacts_midpoint_and_record, out_,
-                       &pairs_, ctx.step);
+                       &record_, ctx.step);
     // The resistance acts along the normal of the pair's mid-step separation: the solve cancels
     // the imposed approach along that normal, so that a pair rotating in the shear keeps its gap to
     // second order. With the normal at x^n every step moves rotating near-contact pairs apart by
@@ -116,7 +116,7 @@ class Implicit final : public Integrator {
     b_.setZero(6 * n);
     self_.resize(n);
     blocks_.assign(n, DiagonalSums{});
-    const std::size_t npairs = out_.recorded;
+    const std::size_t npairs = record_.pairs_size;
     couplings_.resize(npairs);
     for (int i = 0; i < n; ++i) {
       const double a = s.radius[i];
@@ -132,8 +132,9 @@ class Implicit final : public Integrator {
     warm_start(n);
     mid_step_resistances(ctx, gx, gy, npairs);
     for (std::size_t m = 0; m < npairs; ++m) {
-      const ResistancePair& p = pairs_[m];
-      const Resistance total = mid_.res.get(m) + p.spring;
+      const ResistancePair& p = record_.pairs[m];
+      const Resistance lub = mid_.res.get(m);
+      const Resistance total = p.spring >= 0 ? lub + record_.springs[p.spring].stiffness : lub;
       couplings_.set(m, p.i, p.j, total);
       const double nrm[3] = {mid_.nx[m], mid_.ny[m], mid_.nz[m]};
       add_diagonal(p.i, p.j, nrm, total);
@@ -249,7 +250,7 @@ class Implicit final : public Integrator {
     const double half_dt = 0.5 * ctx.dt;
     const Eigen::VectorXd& u = guess_;   // the warm start
     for (std::size_t m = 0; m < npairs; ++m) {
-      const ResistancePair& p = pairs_[m];
+      const ResistancePair& p = record_.pairs[m];
       const double* ui = u.data() + 6 * p.i;
       const double* uj = u.data() + 6 * p.j;
       const double x = p.r.x() + 0.5 * gx * p.r.z() + half_dt * (uj[0] - ui[0]);
@@ -267,7 +268,7 @@ class Implicit final : public Integrator {
                   mid_.two_over_sum.data(), ctx.forces.lubrication().h_in, mid_.nx.data(), mid_.ny.data(),
                   mid_.nz.data(), mid_.h.data(), mid_.xi.data(), mid_.lg.data());
     for (std::size_t m = 0; m < npairs; ++m)
-      mid_.res.set(m, Lubrication::resistance_at(ctx.forces.coefficients(pairs_[m].i, pairs_[m].j), mid_.xi[m], mid_.lg[m]));
+      mid_.res.set(m, Lubrication::resistance_at(ctx.forces.coefficients(record_.pairs[m].i, record_.pairs[m].j), mid_.xi[m], mid_.lg[m]));
   }
   // The warm start of the solve, from the linear extrapolation of the last two solutions (the
   // non-affine velocities change smoothly): it needs half the iterations of the last solution
@@ -328,7 +329,7 @@ class Implicit final : public Integrator {
     over_blocks<Rotation>(
         couplings_.total,
         [&](OperatorBlock& b, int k, std::size_t m) {
-          const double rz = pairs_[m].r.z();
+          const double rz = record_.pairs[m].r.z();
           b.vx[k] = -sh1.rate[0] * rz, b.vy[k] = -sh1.rate[1] * rz, b.vz[k] = 0.0;
           if constexpr (Rotation) {
             b.wix[k] = b.wjx[k] = w_inf.x(), b.wiy[k] = b.wjy[k] = w_inf.y(), b.wiz[k] = b.wjz[k] = w_inf.z();
@@ -362,7 +363,7 @@ class Implicit final : public Integrator {
     over_blocks<Rotation>(
         mid_.res,
         [&](OperatorBlock& b, int k, std::size_t m) {
-          const ResistancePair& p = pairs_[m];
+          const ResistancePair& p = record_.pairs[m];
           const double* ui = u + 6 * p.i;
           const double* uj = u + 6 * p.j;
           const double rz = p.r.z();
@@ -375,7 +376,7 @@ class Implicit final : public Integrator {
           }
         },
         [&](const OperatorBlock& b, int k, std::size_t m) {
-          const ResistancePair& p = pairs_[m];
+          const ResistancePair& p = record_.pairs[m];
           const Vec3 Fl(b.fx[k], b.fy[k], b.fz[k]);
           sl.noalias() += Fl * p.r.transpose();
           if (p.contact < 0) return;
@@ -384,12 +385,13 @@ class Implicit final : public Integrator {
           const Vec3 wi = Rotation ? Vec3(b.wix[k], b.wiy[k], b.wiz[k]) : Vec3::Zero();
           const Vec3 wj = Rotation ? Vec3(b.wjx[k], b.wjy[k], b.wjz[k]) : Vec3::Zero();
           Vec3 Fi, Ti, Tj;
-          Lubrication::apply<Rotation>(p.spring, nrm, v, wi, wj, Fi, Ti, Tj);
+          const SpringRecord& spring = record_.springs[p.spring];
+          Lubrication::apply<Rotation>(spring.stiffness, nrm, v, wi, wj, Fi, Ti, Tj);
           sc.noalias() += Fi * p.r.transpose();
           if (friction) {
             const Vec3 slip = v + (s.radius[p.i] * wi + s.radius[p.j] * wj).cross(nrm);
             if (inertialess_) contact.tangential_force(nrm, p.h, slip, dt, springs[p.contact]);
-            else contact.advance_midpoint(nrm, p.h, p.slip0, slip, dt, springs[p.contact]);
+            else contact.advance_midpoint(nrm, p.h, spring.slip0, slip, dt, springs[p.contact]);
           }
         });
   }
@@ -499,7 +501,7 @@ class Implicit final : public Integrator {
   int iterations_ = 0;
   long long solves_ = 0, total_iterations_ = 0;
   ForceResult out_;
-  std::vector<ResistancePair> pairs_;
+  ResistanceRecord record_;
   // A particle's diagonal block from its pairs: u-u: X^A n n + Y^A (I - n n) summed, i.e.
   // sum (X^A - Y^A) n n + (sum Y^A) I; w-w: (sum Y^C) I - sum Y^C n n (the u-w coupling Y^B is left
   // out of the preconditioner). Symmetric parts as (xx, yy, zz, xy, xz, yz).
