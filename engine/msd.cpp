@@ -22,6 +22,9 @@ Snapshot unwrap_snapshot(const Snapshot& previous, const Snapshot& wrapped, cons
 
 namespace {
 
+// MSD = 6 D_eff gamma_t in total, 2 D_k gamma_t per direction: the factors of (total, x, y, z).
+constexpr std::array<double, 4> dims{6.0, 2.0, 2.0, 2.0};
+
 // Sums of squared displacements per group and lag, before normalisation.
 struct GroupSums {
   int lags = 0;
@@ -156,8 +159,6 @@ Diffusivity fit_diffusivity(const std::vector<MsdPoint>& curve,
   // curves shorter than 20 lags.
   d.first_lag = first_lag < 0 ? std::max(1, d.last_lag / 10) : first_lag;
 
-  // MSD = 6 D_eff gamma_t in total, 2 D_k gamma_t per direction.
-  constexpr std::array<double, 4> dims{6.0, 2.0, 2.0, 2.0};
   const std::array<double, 4> all = origin_fit(curve, d.first_lag, d.last_lag);
   std::array<Estimate*, 4> out{&d.D_eff, &d.D_x, &d.D_y, &d.D_z};
   for (int k = 0; k < 4; ++k) out[k]->value = all[k] / dims[k];
@@ -242,7 +243,6 @@ std::array<Estimate, 4> cycle_product_fit(const std::vector<Snapshot>& snapshots
     for (int d = 0; d < 4; ++d) off_ss[d] += std::max(0.0, sum2[d] - sum[d] * sum[d] / pairs);
     off_dof += pairs - 1;
   }
-  constexpr std::array<double, 4> dims{6.0, 2.0, 2.0, 2.0};
   for (int d = 0; d < 4; ++d) {
     out[d].value = value[d] / dims[d];
     // The diagonal's variance per cycle from its batch means (neighbouring cycles correlate).
