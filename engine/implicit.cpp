@@ -4,7 +4,7 @@
 //   (M/dt + R_drag + R_lub(x^m) + dt K(x^n)) U~(n+1) = M/dt U~old + F_c(x^n) + F_imposed(x^m)
 // where F_imposed is the lubrication (and spring) force of the imposed relative motion
 // (-g r_z, W_inf) and U~old = U(n) - U_inf(x^n, t^{n+1}). The lubrication is taken at the mid-step
-// configuration x^m of each pair (mid_step_resistances): its separation at x^n plus half the
+// configuration x^m of each pair (mid_step_geometry): its separation at x^n plus half the
 // step's affine increment and half its non-affine motion at the warm-start velocity, the midpoint
 // rule for the configuration. At x^n instead, the gaps and normals lag the motion by half a step,
 // an O(dt) error: eta* +0.13% and Z -3% (phi 0.40) at the default dt in the same-state study
@@ -130,10 +130,12 @@ class Implicit final : public Integrator {
       b_.segment<3>(6 * i + 3) = rot ? Vec3(mr * w_old + out_.torque[i]) : Vec3::Zero();
     }
     warm_start(n);
-    mid_step_resistances(ctx, gx, gy, npairs);
+    mid_step_geometry(ctx, gx, gy, npairs);
+    // The lubrication resistances at the mid-step gaps, and the operator's pairs and diagonal blocks.
     for (std::size_t m = 0; m < npairs; ++m) {
       const ResistancePair& p = record_.pairs[m];
-      const Resistance lub = mid_.res.get(m);
+      const Resistance lub = Lubrication::resistance_at(ctx.forces.coefficients(p.i, p.j), mid_.xi[m], mid_.lg[m]);
+      mid_.res.set(m, lub);
       const Resistance total = p.spring >= 0 ? lub + record_.springs[p.spring].stiffness : lub;
       couplings_.set(m, p.i, p.j, total);
       const double nrm[3] = {mid_.nx[m], mid_.ny[m], mid_.nz[m]};
@@ -245,7 +247,7 @@ class Implicit final : public Integrator {
       res.resize(n);
     }
   };
-  void mid_step_resistances(const StepContext& ctx, double gx, double gy, std::size_t npairs) {
+  void mid_step_geometry(const StepContext& ctx, double gx, double gy, std::size_t npairs) {
     mid_.resize(npairs);
     const double half_dt = 0.5 * ctx.dt;
     const Eigen::VectorXd& u = guess_;   // the warm start
@@ -267,8 +269,6 @@ class Implicit final : public Integrator {
     pair_geometry(static_cast<int>(npairs), mid_.x.data(), mid_.y.data(), mid_.z.data(), mid_.d2.data(), mid_.sum.data(),
                   mid_.two_over_sum.data(), ctx.forces.lubrication().h_in, mid_.nx.data(), mid_.ny.data(),
                   mid_.nz.data(), mid_.h.data(), mid_.xi.data(), mid_.lg.data());
-    for (std::size_t m = 0; m < npairs; ++m)
-      mid_.res.set(m, Lubrication::resistance_at(ctx.forces.coefficients(record_.pairs[m].i, record_.pairs[m].j), mid_.xi[m], mid_.lg[m]));
   }
   // The warm start of the solve, from the linear extrapolation of the last two solutions (the
   // non-affine velocities change smoothly): it needs half the iterations of the last solution
