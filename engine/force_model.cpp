@@ -430,10 +430,7 @@ void ForceModel::compute_impl(const State& s, const std::vector<Vec3>& u, const 
     out.torque[cur] = t_cur;
   }
   out.contacts = contacts;
-  if (resistance) {
-    resistance->pairs_size = nrec;
-    resistance->springs_size = nspr;
-  }
+  if (resistance) resistance->pairs_size = nrec;
   const double inv_v = 1.0 / s.box.volume();
   out.stress_lubrication = sl * inv_v;
   out.stress_contact = sc * inv_v;

@@ -32,12 +32,12 @@ struct SpringRecord {
 };
 // The record of one force computation: its lubricating pairs, in list order, and the springs of
 // those in contact, apart (a few of them), so that the passes over all pairs read little. The
-// arrays grow and never shrink (nothing is allocated per step); the first `pairs_size` and
-// `springs_size` entries are valid.
+// arrays grow and never shrink (nothing is allocated per step); the first `pairs_size` pairs are
+// valid, and the springs they index.
 struct ResistanceRecord {
   std::vector<ResistancePair> pairs;
   std::vector<SpringRecord> springs;
-  std::size_t pairs_size = 0, springs_size = 0;
+  std::size_t pairs_size = 0;
 };
 
 struct ForceResult {

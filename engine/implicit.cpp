@@ -51,7 +51,7 @@ Resistance operator+(const Resistance& a, const Resistance& b) {
 // The inverse of a symmetric 3x3 matrix (xx, yy, zz, xy, xz, yz) by its cofactors, in the same
 // order; false unless it is positive definite (Sylvester: leading minors xx, xx yy - xy^2 and the
 // determinant positive).
-bool spd_inverse3(const double (&a)[6], double (&inv)[6]) {
+bool spd_inverse3(const double* a, double* inv) {
   const double xx = a[0], yy = a[1], zz = a[2], xy = a[3], xz = a[4], yz = a[5];
   const double c_xx = yy * zz - yz * yz, c_yy = xx * zz - xz * xz, c_zz = xx * yy - xy * xy;
   const double c_xy = xz * yz - xy * zz, c_xz = xy * yz - yy * xz, c_yz = xy * xz - xx * yz;
@@ -134,7 +134,7 @@ class Implicit final : public Integrator {
     // The lubrication resistances at the mid-step gaps, and the operator's pairs and diagonal blocks.
     for (std::size_t m = 0; m < npairs; ++m) {
       const ResistancePair& p = record_.pairs[m];
-      const Resistance lub = Lubrication::resistance_at(ctx.forces.coefficients(p.i, p.j), mid_.xi[m], mid_.lg[m]);
+      const Resistance lub = Lubrication::resistance_at(*mid_.coef[m], mid_.xi[m], mid_.lg[m]);
       mid_.res.set(m, lub);
       const Resistance total = p.spring >= 0 ? lub + record_.springs[p.spring].stiffness : lub;
       couplings_.set(m, p.i, p.j, total);
@@ -240,10 +240,12 @@ class Implicit final : public Integrator {
   // velocities). Gap, normal and lubrication resistances follow from it, as in ForceModel.
   struct MidStep {
     std::vector<double> x, y, z, d2, sum, two_over_sum, nx, ny, nz, h, xi, lg;
+    std::vector<const PairCoefficients*> coef;
     ResistanceColumns res;   // of the lubrication
     void resize(std::size_t n) {
       for (auto* v : {&x, &y, &z, &d2, &sum, &two_over_sum, &nx, &ny, &nz, &h, &xi, &lg})
         if (v->size() < n) v->resize(n);
+      if (coef.size() < n) coef.resize(n);
       res.resize(n);
     }
   };
@@ -263,6 +265,7 @@ class Implicit final : public Integrator {
       mid_.z[m] = z;
       mid_.d2[m] = (x * x + y * y) + z * z;
       const PairCoefficients& c = ctx.forces.coefficients(p.i, p.j);
+      mid_.coef[m] = &c;
       mid_.sum[m] = c.sum;
       mid_.two_over_sum[m] = c.two_over_sum;
     }
@@ -511,7 +514,7 @@ class Implicit final : public Integrator {
     // drag), as two symmetric 3x3 (xx, yy, zz, xy, xz, yz); false unless both are positive
     // definite. Without rotation the w-w block is the placeholder rotation * I.
     bool invert(double translation, double rotation, bool rot, std::array<double, 12>& out) const {
-      double t[6], w[6], ti[6], wi[6];
+      double t[6], w[6];
       for (int k = 0; k < 6; ++k) {
         t[k] = uu[k];
         w[k] = rot ? -ww[k] : 0.0;
@@ -520,10 +523,7 @@ class Implicit final : public Integrator {
         t[k] += translation + ya;
         w[k] += rotation + (rot ? yc : 0.0);
       }
-      if (!spd_inverse3(t, ti) || !spd_inverse3(w, wi)) return false;
-      std::copy(ti, ti + 6, out.begin());
-      std::copy(wi, wi + 6, out.begin() + 6);
-      return true;
+      return spd_inverse3(t, out.data()) && spd_inverse3(w, out.data() + 6);
     }
   };
   std::vector<DiagonalSums> blocks_;
