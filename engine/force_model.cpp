@@ -140,7 +140,7 @@ void ForceModel::compute(const State& s, const std::vector<Vec3>& u, const std::
                          ForceResult& out, ResistanceRecord* resistance, long long step) const {
   // The midpoint springs get their own instantiation (with friction only: they are tangential), so
   // that the explicit step's loop stays as it was (sharing it slowed that step by 15%).
-  const bool midpoint = mode == ForceMode::contacts_midpoint_and_record;
+  const bool midpoint = mode == ForceMode::contacts_midpoint_and_record || mode == ForceMode::contacts_trapezoidal_and_record;
   if (friction_) {
     if (rotation_) {
       if (midpoint) compute_impl<true, true, true>(s, u, w, shear, nl, spring_dt, mode, out, resistance, step);
@@ -167,12 +167,8 @@ void ForceModel::compute_impl(const State& s, const std::vector<Vec3>& u, const 
   out.stress_contact.setZero();
   out.contacts = 0;
   const bool drag = mode == ForceMode::all;
-  const bool implicit_springs = mode == ForceMode::contacts_implicit_and_record;
   const bool apply_lub = mode == ForceMode::all;
-  // Recording for an implicit integrator: the springs stay frozen here and their stiffness goes
-  // into the record; the integrator advances them with the new velocities.
-  const double implicit_dt = mode == ForceMode::contacts_implicit_and_record ? spring_dt : 0.0;
-  const double advance_dt = mode == ForceMode::contacts_implicit_and_record ? 0.0 : spring_dt;
+  const bool trapezoidal = mode == ForceMode::contacts_trapezoidal_and_record;
 
   // One-body drag.
   const Vec3 w_inf = flow_spin(shear);
@@ -326,19 +322,19 @@ void ForceModel::compute_impl(const State& s, const std::vector<Vec3>& u, const 
         if constexpr (Rotation) slip += (cf.a_i * w[b.i[k]] + cf.a_j * w[b.j[k]]).cross(nrm);
         Vec3 Ft;
         if constexpr (Midpoint) {
-          // A spring that the explicit advance would leave sliding slides (explicit, as in
-          // contacts_and_record); a sticking one takes the implicit midpoint rule (Contact::
+          // A spring that the explicit advance would leave sliding slides (explicit, as with
+          // ForceMode::all); a sticking one takes the implicit midpoint rule (Contact::
           // midpoint_force), of which this is the part known at the start of the step.
           Vec3 xi = springs[m];
           Ft = contact.tangential_force(nrm, h, slip, spring_dt, xi);
           b.stick[c] = !contact.sliding(h, xi);
           if (b.stick[c]) {
-            Ft = contact.midpoint_force(nrm, slip, spring_dt, springs[m], b.slip0[c]);
+            Ft = contact.midpoint_force(nrm, trapezoidal ? Vec3::Zero() : slip, spring_dt, springs[m], b.slip0[c]);
           } else {
             springs[m] = xi;
           }
         } else {
-          Ft = contact.tangential_force(nrm, h, slip, advance_dt, springs[m]);
+          Ft = contact.tangential_force(nrm, h, slip, spring_dt, springs[m]);
         }
         Fc += Ft;
         if constexpr (Rotation) {
@@ -386,12 +382,13 @@ void ForceModel::compute_impl(const State& s, const std::vector<Vec3>& u, const 
       }
     }
 
-    // (7) The record of the lubricating pairs: their separations and, in contact with implicit springs,
-    // spring_dt times the stiffness of its springs (a sticking tangential spring: F_t = -kt xi(n+1),
-    // xi(n+1) = xi(n) + dt slip(u), slip = v_t + (a_i w_i + a_j w_j) x n).
+    // (7) The record of the lubricating pairs: their separations and, for a sticking tangential
+    // spring under the midpoint rule (Contact::midpoint_force), its start-of-step slip and
+    // spring_dt/4 times its stiffness on the contact-point slip (F_t = -kt (xi(n) + dt/4 (s(n) +
+    // s(n+1))), slip = v_t + (a_i w_i + a_j w_j) x n), for the integrator to take at the new
+    // velocity. Normal and sliding springs are explicit: they advanced in (5).
     if (resistance) {
       for (int k = 0, c = 0; k < nq; ++k) {
-        const PairCoefficients& cf = table[b.coef[k]];
         ResistancePair& rec = resistance->pairs[nrec++];
         rec.i = b.i[k];
         rec.j = b.j[k];
@@ -401,26 +398,16 @@ void ForceModel::compute_impl(const State& s, const std::vector<Vec3>& u, const 
         rec.h = b.h[k];
         if (c < nc && b.contact[c] == k) {
           ++c;
-          auto record_springs = [&]() -> SpringRecord& {
-            rec.contact = b.m[k];
-            rec.spring = static_cast<int>(nspr);
-            SpringRecord& sr = resistance->springs[nspr++];
-            sr.stiffness = Resistance{};
-            return sr;
-          };
-          if constexpr (Midpoint) {   // a sticking spring: its stiffness times dt/4 on the new slip
+          if constexpr (Midpoint) {
             if (b.stick[c - 1]) {
-              SpringRecord& sr = record_springs();
+              const PairCoefficients& cf = table[b.coef[k]];
+              rec.contact = b.m[k];
+              rec.spring = static_cast<int>(nspr);
+              SpringRecord& sr = resistance->springs[nspr++];
               sr.slip0 = b.slip0[c - 1];
-              sr.stiffness = Contact::slip_resistance(0.25 * spring_dt * contact.kt, cf.a_i, cf.a_j);
+              sr.stiffness = Contact::slip_resistance((trapezoidal ? 0.5 : 0.25) * spring_dt * contact.kt, cf.a_i, cf.a_j);
             }
-            continue;
           }
-          if (!implicit_springs) continue;   // explicit springs: they advanced in (5)
-          SpringRecord& sr = record_springs();
-          sr.stiffness.xa = implicit_dt * contact.kn;
-          if (Friction && !contact.sliding(b.h[k], springs[b.m[k]]))
-            sr.stiffness = Contact::slip_resistance(implicit_dt * contact.kt, cf.a_i, cf.a_j, sr.stiffness.xa);
         }
       }
     }

@@ -21,11 +21,11 @@ struct ResistancePair {
   Vec3 r;            // separation r_j - r_i (minimum image) at x^n
   double h = 0;      // gap
 };
-// The contact springs of a recorded pair: spring_dt times their stiffness in the resistance form
-// (normal kn in X^A; a sticking tangential spring kt on the contact-point slip in Y^A, Y^B, Y^C),
-// so that an integrator can take the spring forces at the new velocity: F(x^n + dt u) = F(x^n) -
-// dt K u to first order (backward Euler on the springs); with midpoint springs, the start-of-step
-// tangential slip.
+// The sticking tangential spring of a recorded pair under the implicit midpoint (or trapezoidal)
+// rule: spring_dt/4 (spring_dt/2) times its stiffness kt on the contact-point slip, in the
+// resistance form (Y^A, Y^B, Y^C), so that an integrator takes the part of the spring force that
+// depends on the new velocity with it; and the start-of-step slip (zero with the trapezoidal
+// rule), which completes the force and the spring's advance.
 struct SpringRecord {
   Resistance stiffness{};
   Vec3 slip0 = Vec3::Zero();
@@ -96,15 +96,17 @@ template <bool Rotation>
 void lubrication_columns(int n, const LubricationColumns& c);
 
 enum class ForceMode {
-  all,                 // drag + lubrication + contacts, all applied (explicit integration)
-  contacts_and_record, // contacts applied (springs advance by spring_dt); drag and lubrication left
-                       // out; the lubricating pairs recorded in `resistance`
-  contacts_implicit_and_record,  // as contacts_and_record, but the springs stay frozen and spring_dt times
-                                 // their stiffness is recorded too (the integrator advances them)
-  contacts_midpoint_and_record   // as contacts_and_record, but a sticking tangential spring takes the
-                                 // implicit midpoint rule (Contact::midpoint_force): spring_dt/4 times its
-                                 // stiffness is recorded, with its start-of-step slip, for the integrator
-                                 // to complete the force and advance the spring (Contact::advance_midpoint)
+  all,                           // drag + lubrication + contacts, all applied (explicit integration)
+  contacts_midpoint_and_record,  // contacts applied (normal and sliding springs advance by spring_dt); drag
+                                 // and lubrication left out; the lubricating pairs recorded in `resistance`;
+                                 // a sticking tangential spring takes the implicit midpoint rule
+                                 // (Contact::midpoint_force): spring_dt/4 times its stiffness is recorded,
+                                 // with its start-of-step slip, for the integrator to complete the force and
+                                 // advance the spring (Contact::advance_midpoint)
+  contacts_trapezoidal_and_record  // as contacts_midpoint_and_record, but a sticking spring takes the
+                                   // trapezoidal rule on the step's own slip (no start-of-step slip; the
+                                   // inertialess limit, where no velocity carries over from the last step):
+                                   // spring_dt/2 times its stiffness is recorded (Contact::advance_trapezoidal)
 };
 
 class ForceModel {

@@ -170,6 +170,15 @@ struct Contact {
     slip_start = slip - n.dot(slip) * n;
     return -kt * (xi + 0.25 * dt * slip_start);
   }
+  // The trapezoidal rule on the step's own slip s (the velocity that holds over the step): the
+  // force -kt (xi(n) + dt/2 s_t) at mid-step, and xi(n+1) = xi(n) + dt s_t, the spring following
+  // the positions. Without inertia the slip relaxes as s = (F - kt xi)/R, and this is then the
+  // trapezoidal rule for xi' = s: second order, stable at any dt, no dissipation of order dt.
+  void advance_trapezoidal(const Vec3& n, double h, const Vec3& slip, double dt, Vec3& xi) const {
+    xi += dt * (slip - n.dot(slip) * n);
+    xi -= n.dot(xi) * n;
+    cap(h, xi);
+  }
   void advance_midpoint(const Vec3& n, double h, const Vec3& slip_start, const Vec3& slip_end, double dt, Vec3& xi) const {
     xi += 0.5 * dt * (slip_start + (slip_end - n.dot(slip_end) * n));
     xi -= n.dot(xi) * n;

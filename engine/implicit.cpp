@@ -9,21 +9,23 @@
 // rule for the configuration. At x^n instead, the gaps and normals lag the motion by half a step,
 // an O(dt) error: eta* +0.13% and Z -3% (phi 0.40) at the default dt in the same-state study
 // (README "Time step"), which the mid-step configuration reduces to -0.1% and +0.2%.
-// Contacts: with inertia (`implicit`) the normal springs and the sliding tangential springs are
-// explicit, and a sticking tangential spring takes the implicit midpoint rule
+// Contacts: in both schemes the normal springs and the sliding tangential springs are explicit.
+// With inertia a sticking tangential spring takes the implicit midpoint rule
 // (ForceMode::contacts_midpoint_and_record: K = kt/4 on the new slip, the spring advancing by
 // dt/2 (s(n) + s(n+1))), which conserves its energy and stays stable at any dt; with the springs
 // explicit they overshot from twice the default dt on (eta* -3% at phi 0.55, mu 0.5). Backward
-// Euler on them was tried too: it damps the contact oscillations (omega dt = 0.35-0.65 at the
-// default dt) and that numerical dissipation raised eta* by 3%. Without inertia
-// (`inertialess`) there are no contact oscillations and the springs relax over R/k, as short as
-// 0.014 for a tangential spring: there they are linearised over the step,
-// F_c(x^n + dt u) = F_c(x^n) - dt K u (K: kn on the normal gap; kt on the contact-point slip of a
-// sticking spring; a sliding spring stays explicit at its Coulomb force), backward Euler on the
-// stiffest part of the model, so that R/k no longer bounds dt; the tangential springs then
-// advance with the slip of the new velocities. Positions then advance with the exact affine strain
-// increment plus dt u~. The inertialess limit (St -> 0) drops M/dt: R U~ = F, the resistance
-// formulation of Stokesian-dynamics-type codes. Solved by conjugate gradients, matrix-free,
+// Euler on them damps the contact motion, a numerical dashpot dt kt beside a tangential
+// resistance of about the same size: in a dense sheared state (N 200, phi 0.55, mu 0.5, Z 3.4,
+// 1 strain of steady shear from one state; explicit 179.5 at St 0.01, 175.9 at St 0.0025) it
+// raised eta* to 230 with inertia at the default dt, and the inertialess scheme, which took it
+// until this version, gave 198 and 211 at dt 0.0047 and 0.0094, growing with dt. Without inertia
+// the sticking spring now takes the trapezoidal rule on the step's own slip (no velocity carries
+// over from the last step to take a start-of-step slip from; ForceMode::
+// contacts_trapezoidal_and_record, K = kt/2, the spring advancing by dt s(n+1) as the positions
+// do): 173.8, 173.9 and 171.0 at 0.0047, 0.0094 and 0.0189. The normal springs explicit are
+// stable below dt = 2 X^A(h_in)/kn, 50 times either default. Positions then advance
+// with the exact affine strain increment plus dt u~. The inertialess limit (St -> 0) drops M/dt:
+// R U~ = F, the resistance formulation of Stokesian-dynamics-type codes. Solved by conjugate gradients, matrix-free,
 // warm-started from the previous step, with a block-Jacobi preconditioner: each particle's
 // diagonal block (drag plus the resistances of all its lubricating neighbours, which near
 // contact exceed the drag a thousandfold) carries most of the stiffness, so scaling by its
@@ -102,10 +104,10 @@ class Implicit final : public Integrator {
     const Vec3 w_inf = ForceModel::flow_spin(sh1);
 
     ctx.neighbours.update(s);
-    // Contacts at x^n; implicit springs stay frozen and their stiffness (times dt) joins the resistance.
+    // Contacts at x^n; a sticking tangential spring's midpoint stiffness (dt kt/4) joins the resistance.
     ctx.forces.compute(s, s.vel, s.spin, sh1, ctx.neighbours, dt,
-                       inertialess_ ? ForceMode::contacts_implicit_and_record : ForceMode::contacts_midpoint_and_record, out_,
-                       &record_, ctx.step);
+                       inertialess_ ? ForceMode::contacts_trapezoidal_and_record : ForceMode::contacts_midpoint_and_record,
+                       out_, &record_, ctx.step);
     // The resistance acts along the normal of the pair's mid-step separation: the solve cancels
     // the imposed approach along that normal, so that a pair rotating in the shear keeps its gap to
     // second order. With the normal at x^n every step moves rotating near-contact pairs apart by
@@ -393,7 +395,7 @@ class Implicit final : public Integrator {
           sc.noalias() += Fi * p.r.transpose();
           if (friction) {
             const Vec3 slip = v + (s.radius[p.i] * wi + s.radius[p.j] * wj).cross(nrm);
-            if (inertialess_) contact.tangential_force(nrm, p.h, slip, dt, springs[p.contact]);
+            if (inertialess_) contact.advance_trapezoidal(nrm, p.h, slip, dt, springs[p.contact]);
             else contact.advance_midpoint(nrm, p.h, spring.slip0, slip, dt, springs[p.contact]);
           }
         });

@@ -74,7 +74,12 @@ double default_time_step(const Scene& s) {
   //   0.12%, 0.5% and 0.4%; but in the sheared steady states at gamma0 = 1 (phi 0.55, mu 0.5,
   //   `shearfarm converge`, Z above 2.5) twice that loses 4-6% of eta* (3 standard errors in
   //   rotary shear), while this default stays within 1.2 standard errors.
-  // - inertialess: 0.02 X^A(h_in)/kn (0.0094). See `shearfarm converge` and README "Time step".
+  // - inertialess: 0.03 X^A(h_in)/kn (0.0141). From one dense sheared state (N 200, phi 0.55,
+  //   mu 0.5, Z 3.4, 1 strain of steady shear) eta* is 173.8, 173.9, 174.9 and 171.0 at 0.0047,
+  //   0.0094, 0.0141 and 0.0189 (1-2% is the noise of decorrelated trajectories; explicit at St
+  //   0.0025: 175.9), and 167.9 at 0.0283, where the solver needs 35 iterations per step instead
+  //   of 13. At OS gamma0 0.1 (`shearfarm converge`) half, once and twice the default agree to 2e-5
+  //   in eta*. README "Time step".
   const double rho = s.density();
   const double m_small = 4.0 / 3.0 * defaults::pi * rho;
   const double xa_max = 6.0 * defaults::pi * 0.25 / s.h_in;   // equal unit spheres, 1/xi term
@@ -87,7 +92,7 @@ double default_time_step(const Scene& s) {
     case IntegratorKind::implicit:
       return 0.04 * xa_max / s.kn;
     case IntegratorKind::inertialess:
-      return 0.02 * xa_max / s.kn;
+      return 0.03 * xa_max / s.kn;
   }
   return 1e-4;
 }

@@ -9,6 +9,8 @@
 #include "engine/force_model.hpp"
 #include "engine/neighbours.hpp"
 #include "engine/scene.hpp"
+#include "engine/integrator.hpp"
+#include "engine/protocol.hpp"
 #include "engine/state.hpp"
 
 using namespace shearfarm;
@@ -250,5 +252,51 @@ TEST_CASE("slip includes rotation: rolling without slip loads no spring, co-rota
       if (mode == 0) CHECK(Ft.norm() <= 1e-12 * scale);
       else CHECK(Ft.norm() > 0.5 * scale);
     }
+  }
+}
+
+namespace {
+
+// Two unit spheres touching along the gradient direction in steady shear, without inertia: the
+// imposed flow slides them past each other, so the sticking tangential spring loads towards the
+// balance of its force with the resistance to the slip (the spheres free to roll: a small one),
+// over a time R/kt of about 1e-3. Returns the spring after t = 0.004 at time step dt.
+Vec3 inertialess_spring_load(double dt) {
+  Scene sc;
+  sc.protocol = Protocol::steady;
+  sc.integrator = IntegratorKind::inertialess;
+  sc.stokes = 0.0;
+  sc.mu = 10.0;   // the spring stays below its Coulomb cap
+  const Vec3 c = Vec3::Constant(20.0), n(0, 0, 1);
+  State s = state_at_rest(40.0, {c - 0.9995 * n, c + 0.9995 * n}, {1.0, 1.0});   // overlap 1e-3
+  ForceModel fm(sc, s);
+  NeighbourList nl(sc.h_out, defaults::neighbour_skin, fm.friction());
+  ShearProtocol proto(sc, true);
+  auto integ = make_integrator(IntegratorKind::inertialess);
+  StepContext ctx{s, fm, nl, proto, {0.0, 0.0}, dt, 0, sc.density()};
+  integ->start(ctx);
+  const long long steps = std::llround(0.004 / dt);
+  for (ctx.step = 0; ctx.step < steps; ++ctx.step) integ->step(ctx);
+  REQUIRE(nl.pairs().size() == 1);
+  return nl.springs()[0];
+}
+
+}  // namespace
+
+TEST_CASE("inertialess contact springs load as the continuous limit does, from resolved to stiff steps",
+          "[engine][contact][friction][inertialess]") {
+  // The sticking spring takes the trapezoidal rule on the step's own slip, which follows the
+  // positions: its loading matches a 1e-5 step to 1e-4 (the solver's tolerance) at steps that
+  // resolve the loading time (4e-4 to 1e-4), and to 5e-3 at steps of 1 and 2 loading times. Backward
+  // Euler (the scheme's treatment until this rule) adds a dashpot dt kt to the slip's resistance
+  // and errs at first order: 1.6% at 4e-4, 7.6% at 2e-3 (measured). So does the midpoint rule with
+  // the start-of-step slip, which lags the positions by dt/2 times the change of the slip: 2.4% at
+  // 4e-4.
+  const Vec3 ref = inertialess_spring_load(1e-5);
+  CHECK(ref.norm() > 0);
+  for (double dt : {2e-3, 1e-3, 4e-4, 2e-4, 1e-4}) {
+    const double e = (inertialess_spring_load(dt) - ref).norm() / ref.norm();
+    INFO("spring " << ref.transpose() << ", relative error at dt " << dt << ": " << e);
+    CHECK(e < (dt > 5e-4 ? 5e-3 : 1e-4));
   }
 }
