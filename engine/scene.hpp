@@ -44,7 +44,6 @@ struct Scene {
   std::optional<double> dt;             // time step [rho a1^2/eta0 units]; default from the integrator
   IntegratorKind integrator = IntegratorKind::implicit;   // the best accurate one; explicit_verlet is the reference (README: Time step)
   bool rotation = true;                 // rotational degrees of freedom
-  bool adaptive_dt = false;             // implicit/inertialess: bound displacement per step
   std::optional<std::string> init_file; // start from this configuration instead of random
 
   // Derived quantities.

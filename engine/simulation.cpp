@@ -18,7 +18,7 @@ namespace shearfarm {
 namespace {
 using Clock = std::chrono::steady_clock;
 constexpr std::uint32_t save_magic = 0x5346534d;   // "SFSM"
-constexpr std::uint32_t save_version = 1;
+constexpr std::uint32_t save_version = 2;   // 2: the scene without adaptive_dt
 
 // Scene fields in a fixed order, for the exact-continuation payload.
 void write_scene(Writer& w, const Scene& s) {
@@ -29,7 +29,7 @@ void write_scene(Writer& w, const Scene& s) {
   w.pod(s.kn); w.pod(s.kt); w.pod(s.h_in); w.pod(s.h_out); w.pod(s.preshear_strain); w.pod(s.strain);
   w.pod(s.min_strain); w.pod(s.target_error.has_value()); w.pod(s.target_error.value_or(0.0));
   w.pod(s.dt.has_value()); w.pod(s.dt.value_or(0.0));
-  w.pod(static_cast<int>(s.integrator)); w.pod(s.rotation); w.pod(s.adaptive_dt);
+  w.pod(static_cast<int>(s.integrator)); w.pod(s.rotation);
   w.pod(s.init_file.has_value()); w.str(s.init_file.value_or(""));
 }
 
@@ -49,7 +49,7 @@ Scene read_scene(Reader& r) {
   { const bool has = r.pod<bool>(); const double v = r.pod<double>(); if (has) s.target_error = v; }
   { const bool has = r.pod<bool>(); const double v = r.pod<double>(); if (has) s.dt = v; }
   s.integrator = static_cast<IntegratorKind>(r.pod<int>());
-  r.pod(s.rotation); r.pod(s.adaptive_dt);
+  r.pod(s.rotation);
   { const bool has = r.pod<bool>(); std::string f = r.str(); if (has) s.init_file = f; }
   return s;
 }

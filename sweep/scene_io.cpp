@@ -147,7 +147,6 @@ const std::vector<Field>& fields() {
       optional_real("dt", &Scene::dt, positive),
       enumeration("integrator", &Scene::integrator, &integrator_from_string),
       boolean("rotation", &Scene::rotation),
-      boolean("adaptive_dt", &Scene::adaptive_dt),
       optional_text("init_file", &Scene::init_file),
   };
   return table;
