@@ -48,6 +48,9 @@ def table(rows):
         t.notes.append("No reference run: deviations unknown.")
     t.notes.append("dev/σ: deviation from the reference in units of the combined standard error "
                    "(empty where an error is unknown, e.g. fewer than 8 steady cycles).")
+    if any(r["integrator"] == "inertialess" for r in rows):
+        t.notes.append("inertialess: the St -> 0 limit, against a reference at the scene's St; its deviations "
+                       "include the physical effect of that inertia (README \"Time step\").")
     failed = [r for r in rows if r["status"] != "done"]
     for r in failed:
         t.notes.append(f"{r['study']} {r['integrator']} dt={r['dt']:g}: {r['status']}"
