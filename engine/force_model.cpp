@@ -386,7 +386,8 @@ void ForceModel::compute_impl(const State& s, const std::vector<Vec3>& u, const 
     // spring under the midpoint rule (Contact::midpoint_force), its start-of-step slip and
     // spring_dt/4 times its stiffness on the contact-point slip (F_t = -kt (xi(n) + dt/4 (s(n) +
     // s(n+1))), slip = v_t + (a_i w_i + a_j w_j) x n), for the integrator to take at the new
-    // velocity. Normal and sliding springs are explicit: they advanced in (5).
+    // velocity; under the trapezoidal rule a zero start-of-step slip and spring_dt/2 (F_t = -kt
+    // (xi(n) + dt/2 s(n+1))). Normal and sliding springs are explicit: they advanced in (5).
     if (resistance) {
       for (int k = 0, c = 0; k < nq; ++k) {
         ResistancePair& rec = resistance->pairs[nrec++];

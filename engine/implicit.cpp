@@ -23,10 +23,11 @@
 // over from the last step to take a start-of-step slip from; ForceMode::
 // contacts_trapezoidal_and_record, K = kt/2, the spring advancing by dt s(n+1) as the positions
 // do): 173.8, 173.9 and 171.0 at 0.0047, 0.0094 and 0.0189. The normal springs explicit are
-// stable below dt = 2 X^A(h_in)/kn, 50 times either default. Positions then advance
-// with the exact affine strain increment plus dt u~. The inertialess limit (St -> 0) drops M/dt:
-// R U~ = F, the resistance formulation of Stokesian-dynamics-type codes. Solved by conjugate gradients, matrix-free,
-// warm-started from the previous step, with a block-Jacobi preconditioner: each particle's
+// stable below dt = 2 X^A(h_in)/kn, 50 times either default. A sliding spring advances with the
+// slip at the start of the step, in both schemes. Positions then advance with the exact affine
+// strain increment plus dt u~. The inertialess limit (St -> 0) drops M/dt: R U~ = F, the
+// resistance formulation of Stokesian-dynamics-type codes. Solved by conjugate gradients,
+// matrix-free, warm-started from the previous step, with a block-Jacobi preconditioner: each particle's
 // diagonal block (drag plus the resistances of all its lubricating neighbours, which near
 // contact exceed the drag a thousandfold) carries most of the stiffness, so scaling by its
 // inverse leaves a well-conditioned coupling between neighbours. Its translational and
@@ -104,7 +105,8 @@ class Implicit final : public Integrator {
     const Vec3 w_inf = ForceModel::flow_spin(sh1);
 
     ctx.neighbours.update(s);
-    // Contacts at x^n; a sticking tangential spring's midpoint stiffness (dt kt/4) joins the resistance.
+    // Contacts at x^n; a sticking tangential spring's stiffness (dt kt/4, without inertia dt kt/2)
+    // joins the resistance.
     ctx.forces.compute(s, s.vel, s.spin, sh1, ctx.neighbours, dt,
                        inertialess_ ? ForceMode::contacts_trapezoidal_and_record : ForceMode::contacts_midpoint_and_record,
                        out_, &record_, ctx.step);
