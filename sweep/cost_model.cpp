@@ -9,9 +9,9 @@ namespace {
 // Relative cost of a step per integrator (implicit ones solve a linear system every step),
 // against the explicit 57 us/step at phi 0.5, mu 0.5, N = 500: the paper-length run (OS gamma0 1,
 // phi 0.5, mu 0.5, a sheared steady state) took 250 us per implicit step, 4.4 times (bench_step,
-// settled random packings, same run: 3.2-4.7 over phi 0.40-0.55, mu 0-0.5); inertialess about 11
-// with friction, 5-6 without.
-constexpr std::array<double, 3> integrator_factor = {1.0, 4.4, 11.0};   // explicit, implicit, inertialess
+// settled random packings, same run: 3.2-4.7 over phi 0.40-0.55, mu 0-0.5); inertialess 5.0-6.9
+// (the same benchmark, trapezoidal springs; 5.3-6.4 without friction, 5.0-6.9 with).
+constexpr std::array<double, 3> integrator_factor = {1.0, 4.4, 6.0};   // explicit, implicit, inertialess
 
 // Neighbours and contacts per particle grow with the volume fraction; friction adds the
 // tangential-spring bookkeeping.

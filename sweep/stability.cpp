@@ -43,7 +43,7 @@ std::vector<StabilityCase> stability_cases(bool full) {
     }
   }
   {
-    // Implicit springs: the inertialess scheme far beyond the contact relaxation time R/kt.
+    // The inertialess scheme's trapezoidal springs far beyond the contact relaxation time R/kt.
     auto c = base("16 x default dt (inertialess)", IntegratorKind::inertialess);
     c.scene.stokes = 0.0;
     c.scene.dt = 16.0 * default_time_step(c.scene);
