@@ -174,6 +174,10 @@ TEST_CASE("runs are bitwise reproducible and exactly resumable (implicit integra
   check_reproducible(IntegratorKind::implicit);
 }
 
+TEST_CASE("runs are bitwise reproducible and exactly resumable (inertialess integrator)", "[engine][determinism]") {
+  check_reproducible(IntegratorKind::inertialess);
+}
+
 TEST_CASE("halving the time step mid-run keeps the cycle ends and resumes exactly", "[engine][determinism][dt]") {
   const Scene sc = small_scene(IntegratorKind::explicit_verlet);
   Simulation x(sc);
