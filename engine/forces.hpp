@@ -175,12 +175,14 @@ struct Contact {
   // the positions. Without inertia the slip relaxes as s = (F - kt xi)/R, and this is then the
   // trapezoidal rule for xi' = s: second order, stable at any dt, no dissipation of order dt.
   void advance_trapezoidal(const Vec3& n, double h, const Vec3& slip, double dt, Vec3& xi) const {
-    xi += dt * (slip - n.dot(slip) * n);
-    xi -= n.dot(xi) * n;
-    cap(h, xi);
+    advance_by(n, h, dt * (slip - n.dot(slip) * n), xi);
   }
   void advance_midpoint(const Vec3& n, double h, const Vec3& slip_start, const Vec3& slip_end, double dt, Vec3& xi) const {
-    xi += 0.5 * dt * (slip_start + (slip_end - n.dot(slip_end) * n));
+    advance_by(n, h, 0.5 * dt * (slip_start + (slip_end - n.dot(slip_end) * n)), xi);
+  }
+  // A sticking spring's step: the increment, then back onto the tangent plane and under the cap.
+  void advance_by(const Vec3& n, double h, const Vec3& increment, Vec3& xi) const {
+    xi += increment;
     xi -= n.dot(xi) * n;
     cap(h, xi);
   }

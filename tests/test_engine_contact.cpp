@@ -9,9 +9,8 @@
 #include "engine/force_model.hpp"
 #include "engine/neighbours.hpp"
 #include "engine/scene.hpp"
-#include "engine/integrator.hpp"
-#include "engine/protocol.hpp"
 #include "engine/state.hpp"
+#include "stepping.hpp"
 
 using namespace shearfarm;
 
@@ -269,16 +268,10 @@ Vec3 inertialess_spring_load(double dt) {
   sc.mu = 10.0;   // the spring stays below its Coulomb cap
   const Vec3 c = Vec3::Constant(20.0), n(0, 0, 1);
   State s = state_at_rest(40.0, {c - 0.9995 * n, c + 0.9995 * n}, {1.0, 1.0});   // overlap 1e-3
-  ForceModel fm(sc, s);
-  NeighbourList nl(sc.h_out, defaults::neighbour_skin, fm.friction());
-  ShearProtocol proto(sc, true);
-  auto integ = make_integrator(IntegratorKind::inertialess);
-  StepContext ctx{s, fm, nl, proto, {0.0, 0.0}, dt, 0, sc.density()};
-  integ->start(ctx);
-  const long long steps = std::llround(0.004 / dt);
-  for (ctx.step = 0; ctx.step < steps; ++ctx.step) integ->step(ctx);
-  REQUIRE(nl.pairs().size() == 1);
-  return nl.springs()[0];
+  Stepper run(sc, s, IntegratorKind::inertialess, dt, true);
+  for (long long k = std::llround(0.004 / dt); k > 0; --k) run.step();
+  REQUIRE(run.neighbours.pairs().size() == 1);
+  return run.neighbours.springs()[0];
 }
 
 }  // namespace

@@ -11,6 +11,7 @@
 #include "engine/protocol.hpp"
 #include "engine/scene.hpp"
 #include "engine/state.hpp"
+#include "stepping.hpp"
 
 using namespace shearfarm;
 
@@ -31,22 +32,13 @@ struct Sample {
 // step counts.
 std::vector<Sample> relax(const Scene& scene, double a, double z_offset, double dt, const std::vector<long long>& at) {
   State s = lone_sphere(a, z_offset);
-  ForceModel fm(scene, s);
-  NeighbourList nl(scene.h_out, defaults::neighbour_skin, fm.friction());
-  ShearProtocol proto(scene, true);
-  auto integ = make_integrator(IntegratorKind::explicit_verlet);
-  StepContext ctx{s, fm, nl, proto, {0.0, 0.0}, dt, 0, scene.density()};
-  integ->start(ctx);
+  Stepper run(scene, s, IntegratorKind::explicit_verlet, dt, true);
   std::vector<Sample> out;
-  long long k = 0;
   for (long long target : at) {
-    for (; k < target; ++k) {
-      ctx.step = k;
-      integ->step(ctx);
-    }
+    while (run.ctx.step < target) run.step();
     out.push_back({s.time, s.vel[0].y(), s.vel[0].x(), s.vel[0].z(), s.spin[0].x(), s.spin[0].y(), s.spin[0].z()});
   }
-  REQUIRE(nl.pairs().empty());
+  REQUIRE(run.neighbours.pairs().empty());
   return out;
 }
 

@@ -246,6 +246,7 @@ TEST_CASE("NeighbourList::pairs_within finds exactly the pairs of a brute-force 
 #include "engine/integrator.hpp"
 #include "engine/protocol.hpp"
 #include "engine/scene.hpp"
+#include "stepping.hpp"
 
 namespace {
 
@@ -339,21 +340,15 @@ TEST_CASE("the Verlet list never misses an interacting pair during sheared dynam
     sc.gamma0 = 0.3;
     sc.mu = 0.5;
     State s = random_state(80, 0.5, 1.4, 31);
-    ForceModel fm(sc, s);
-    NeighbourList nl(sc.h_out, defaults::neighbour_skin, fm.friction());
-    ShearProtocol proto(sc, false);
-    auto integ = make_integrator(IntegratorKind::implicit);
     // Twice the implicit scheme's default dt (0.019, 1.9e-4 strain a step): 3000 steps carry
     // 0.57 strain units, several list rebuilds.
     sc.integrator = IntegratorKind::implicit;
-    const double dt = 2.0 * default_time_step(sc);
-    StepContext ctx{s, fm, nl, proto, {0.0, 0.0}, dt, 0, sc.density()};
-    integ->start(ctx);
+    Stepper run(sc, s, IntegratorKind::implicit, 2.0 * default_time_step(sc), false);
+    const NeighbourList& nl = run.neighbours;
     long long missed = 0;
     const int rebuilds0 = nl.rebuilds();
     for (int k = 0; k < 3000; ++k) {
-      ctx.step = k;
-      integ->step(ctx);
+      run.step();
       const auto& listed = nl.pairs();
       for (const PairIndex& q : NeighbourList::pairs_within(s, sc.h_out)) {
         const bool found = std::binary_search(listed.begin(), listed.end(), q, [](PairIndex x, PairIndex y) {
