@@ -6,18 +6,23 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 
 option(SHEARFARM_NATIVE "Tune for this machine's CPU (-march=native, overrides SHEARFARM_ARCH)" OFF)
-# An x86-64 instruction set level for -march. "auto" (the default) takes x86-64-v3 (AVX2 and FMA:
-# Haswell, Zen and later) when the building machine runs it, else the compiler's baseline x86-64;
+# An x86-64 instruction set level for -march. "auto" (the default) takes the highest of x86-64-v4
+# (AVX-512: Skylake-SP, Ice Lake, Sapphire Rapids, Zen 4 and later) and x86-64-v3 (AVX2 and FMA:
+# Haswell, Zen and later) that the building machine runs, else the compiler's baseline x86-64;
 # empty forces the baseline (for a cluster whose nodes are older than the machine that builds).
-# AVX2 makes the explicit step about 18% and the implicit one 10-18% faster at N = 500 (README).
-set(SHEARFARM_ARCH "auto" CACHE STRING "x86-64 instruction set level for -march (auto, x86-64-v3, ..., or empty for the baseline)")
+# AVX2 makes the explicit step about 18% and the implicit one 10-18% faster at N = 500, and
+# AVX-512 another 4-6% and 6-7% (README).
+set(SHEARFARM_ARCH "auto" CACHE STRING "x86-64 instruction set level for -march (auto, x86-64-v4, x86-64-v3, ..., or empty for the baseline)")
 if(SHEARFARM_ARCH STREQUAL "auto")
   set(SHEARFARM_ARCH_RESOLVED "")
   if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64" AND NOT CMAKE_CROSSCOMPILING)
+    # The program's exit code is the highest level this CPU runs: 4, 3, else 0.
     file(WRITE ${CMAKE_BINARY_DIR}/cpu_level.cpp
-      "int main() { __builtin_cpu_init(); return __builtin_cpu_supports(\"x86-64-v3\") ? 0 : 1; }\n")
+      "int main() { __builtin_cpu_init(); return __builtin_cpu_supports(\"x86-64-v4\") ? 4 : __builtin_cpu_supports(\"x86-64-v3\") ? 3 : 0; }\n")
     try_run(_level_run _level_compiled ${CMAKE_BINARY_DIR}/cpu_check ${CMAKE_BINARY_DIR}/cpu_level.cpp)
-    if(_level_compiled AND _level_run EQUAL 0)
+    if(_level_compiled AND _level_run EQUAL 4)
+      set(SHEARFARM_ARCH_RESOLVED "x86-64-v4")
+    elseif(_level_compiled AND _level_run EQUAL 3)
       set(SHEARFARM_ARCH_RESOLVED "x86-64-v3")
     endif()
   endif()
@@ -49,14 +54,21 @@ target_compile_options(shearfarm_warnings INTERFACE -Wall -Wextra -Wpedantic -Ws
 if(SHEARFARM_WERROR)
   target_compile_options(shearfarm_warnings INTERFACE -Werror)
 endif()
+# GCC 12 warns falsely inside its own AVX-512 headers (_mm512_extractf64x4_pd, inlined into
+# Eigen's reductions: "'__Y' may be used uninitialized", GCC bug 105593, fixed in later releases).
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13
+   AND (SHEARFARM_NATIVE OR SHEARFARM_ARCH_RESOLVED STREQUAL "x86-64-v4"))
+  target_compile_options(shearfarm_warnings INTERFACE -Wno-maybe-uninitialized)
+endif()
 if(SHEARFARM_NATIVE)
   add_compile_options(-march=native)
 elseif(SHEARFARM_ARCH_RESOLVED AND CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
   add_compile_options(-march=${SHEARFARM_ARCH_RESOLVED})
 endif()
-# No fused multiply-adds by contraction: every operation rounds as written, so that the explicit
-# integrator gives the same bits whatever the instruction set (FMA available or not). (Eigen's
-# dynamic-size reductions, as in the implicit solve, still sum in packet-wide order.)
+# No fused multiply-adds by contraction: every operation rounds as written, so that the
+# integrators give the same bits whatever the instruction set (FMA available or not). (The
+# implicit solve takes its sums in one fixed order, engine/reduction.hpp, not in the order of
+# Eigen's packets, whose width is that of the build.)
 add_compile_options(-ffp-contract=off)
 if(SHEARFARM_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)

@@ -42,6 +42,7 @@
 #include <Eigen/Core>
 
 #include "engine/integrator.hpp"
+#include "engine/reduction.hpp"
 
 namespace shearfarm {
 
@@ -467,33 +468,43 @@ class Implicit final : public Integrator {
     }
   }
 
+  // The solve's reductions in one order on every instruction set (engine/reduction.hpp), so that
+  // its bits do not depend on the vector width of the build; the order is that of Eigen with AVX,
+  // which the earlier versions used, so that those builds give the same bits as before.
+  static double dot(const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
+    return fixed_order_dot(a.data(), b.data(), static_cast<std::size_t>(a.size()));
+  }
+  static double norm(const Eigen::VectorXd& a) {
+    return std::sqrt(fixed_order_squared_norm(a.data(), static_cast<std::size_t>(a.size())));
+  }
+
   // Conjugate gradients from the warm start in guess_ (warm_start), which it leaves the solution.
   void solve(const StepContext& ctx) {
     Eigen::VectorXd& x = guess_;
     apply_operator(ctx.forces.rotation(), x, ax_);
     r_ = b_ - ax_;
-    const double bnorm = std::max(b_.norm(), 1e-300);
+    const double bnorm = std::max(norm(b_), 1e-300);
     precondition(r_, z_);
     p_ = z_;
-    double rz = r_.dot(z_);
+    double rz = dot(r_, z_);
     ++solves_;
     // At least one iteration: the warm start alone may pass the relative test while still
     // carrying the previous step's velocity (an exact block-diagonal system is solved by one).
     for (iterations_ = 0; iterations_ < max_iterations_; ++iterations_, ++total_iterations_) {
-      if (iterations_ > 0 && r_.norm() <= tolerance_ * bnorm) return;
+      if (iterations_ > 0 && norm(r_) <= tolerance_ * bnorm) return;
       apply_operator(ctx.forces.rotation(), p_, ax_);
-      const double pap = p_.dot(ax_);
+      const double pap = dot(p_, ax_);
       if (!(pap > 0)) break;
       const double alpha = rz / pap;
       x.noalias() += alpha * p_;
       r_.noalias() -= alpha * ax_;
       precondition(r_, z_);
-      const double rz_new = r_.dot(z_);
+      const double rz_new = dot(r_, z_);
       p_ = z_ + (rz_new / rz) * p_;
       rz = rz_new;
     }
-    if (r_.norm() <= tolerance_ * bnorm) return;
-    throw InstabilityError("implicit solver did not converge: relative residual " + std::to_string(r_.norm() / bnorm) +
+    if (norm(r_) <= tolerance_ * bnorm) return;
+    throw InstabilityError("implicit solver did not converge: relative residual " + std::to_string(norm(r_) / bnorm) +
                            " after " + std::to_string(iterations_) + " iterations at step " + std::to_string(ctx.step) +
                            ", strain (" + std::to_string(ctx.state.strain[0]) + ", " + std::to_string(ctx.state.strain[1]) + ")");
   }

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "engine/reduction.hpp"
 #include "engine/scene.hpp"
 #include "engine/simulation.hpp"
 
@@ -176,6 +177,31 @@ TEST_CASE("runs are bitwise reproducible and exactly resumable (implicit integra
 
 TEST_CASE("runs are bitwise reproducible and exactly resumable (inertialess integrator)", "[engine][determinism]") {
   check_reproducible(IntegratorKind::inertialess);
+}
+
+TEST_CASE("the implicit solve's sums take one order whatever the instruction set", "[engine][determinism]") {
+  // The order: lanes l = 0..3 of two running packets over blocks of eight, added, one more packet
+  // of four, the lanes as (l0 + l2) + (l1 + l3), then the rest in turn. With terms of 1e16 and 1
+  // the order shows: Eigen's with SSE2 (two lanes) and with AVX-512 (eight), and a sequential
+  // loop, sum these 21 to -1.9999999999999996e16, -1.999999999999999e16 and -2e16.
+  std::vector<double> x(21, 1.0), ones(21, 1.0);
+  x[1] = 1e16, x[0] = x[2] = x[15] = -1e16;
+  double p[4];
+  for (int l = 0; l < 4; ++l) p[l] = ((x[l] + x[8 + l]) + (x[4 + l] + x[12 + l])) + x[16 + l];
+  const double expected = ((p[0] + p[2]) + (p[1] + p[3])) + x[20];
+  CHECK(same_bits(expected, -1.9999999999999984e16));
+  CHECK(same_bits(fixed_order_dot(x.data(), ones.data(), 21), expected));
+  // A solver-sized vector: the bits of Eigen 3.4's dot and squaredNorm with AVX, which the
+  // implicit solve used before (with SSE2 and AVX-512 Eigen gives 0x1.930c060cc0fd3p+2 and
+  // -0x1.afe641f0f8487p+8, 0x1.930c060cc0fdap+2).
+  std::vector<double> a(3000), b(3000);
+  for (int k = 0; k < 3000; ++k) {
+    a[k] = 1.0 / (k + 1) * ((k % 5) - 2.3);
+    b[k] = (k % 7) - 3.1 + 1e3 / (k + 7);
+  }
+  CHECK(same_bits(fixed_order_dot(a.data(), b.data(), 3000), -0x1.afe641f0f848fp+8));
+  CHECK(same_bits(fixed_order_squared_norm(a.data(), 3000), 0x1.930c060cc0fdcp+2));
+  CHECK(fixed_order_dot(a.data(), b.data(), 0) == 0.0);
 }
 
 TEST_CASE("halving the time step mid-run keeps the cycle ends and resumes exactly", "[engine][determinism][dt]") {
