@@ -31,7 +31,10 @@ std::vector<PairIndex> NeighbourList::pairs_within(const State& s, double gap_cu
       for (int j = i + 1; j < n; ++j) accept(i, j);
     return out;
   }
-  std::vector<int> head(nc * nc * nc, -1), next(n, -1), cell_of(n);
+  // Particles sorted by cell (counting sort, ascending index within a cell), their positions and
+  // radii copied in that order, so that each cell's members are contiguous.
+  const int ncell = nc * nc * nc;
+  std::vector<int> start(ncell + 1, 0), cell_of(n), order(n);
   auto frac = [&](double v) { v -= std::floor(v); return v >= 1.0 ? 0.0 : v; };
   for (int i = 0; i < n; ++i) {
     const Vec3& p = s.pos[i];
@@ -41,27 +44,90 @@ std::vector<PairIndex> NeighbourList::pairs_within(const State& s, double gap_cu
     const int cx = std::min(nc - 1, static_cast<int>(fx * nc));
     const int cy = std::min(nc - 1, static_cast<int>(fy * nc));
     const int cz = std::min(nc - 1, static_cast<int>(frac(fz) * nc));
-    const int c = (cz * nc + cy) * nc + cx;
-    cell_of[i] = c;
-    next[i] = head[c];
-    head[c] = i;
+    cell_of[i] = (cz * nc + cy) * nc + cx;
+    ++start[cell_of[i] + 1];
   }
-  for (int cz = 0; cz < nc; ++cz)
-    for (int cy = 0; cy < nc; ++cy)
-      for (int cx = 0; cx < nc; ++cx) {
-        const int c = (cz * nc + cy) * nc + cx;
-        for (int dz = -1; dz <= 1; ++dz)
-          for (int dy = -1; dy <= 1; ++dy)
-            for (int dx = -1; dx <= 1; ++dx) {
-              const int c2 = (((cz + dz + nc) % nc) * nc + (cy + dy + nc) % nc) * nc + (cx + dx + nc) % nc;
-              if (c2 < c) continue;   // each unordered cell pair once
-              for (int i = head[c]; i >= 0; i = next[i])
-                for (int j = head[c2]; j >= 0; j = next[j])
-                  if (c2 != c || j < i) accept(i, j);
-            }
+  for (int c = 0; c < ncell; ++c) start[c + 1] += start[c];
+  {
+    std::vector<int> fill(start.begin(), start.end() - 1);
+    for (int i = 0; i < n; ++i) order[fill[cell_of[i]]++] = i;
+  }
+  std::vector<double> px(n), py(n), pz(n), pr(n);
+  for (int k = 0; k < n; ++k) {
+    const int i = order[k];
+    px[k] = s.pos[i].x(), py[k] = s.pos[i].y(), pz[k] = s.pos[i].z(), pr[k] = s.radius[i];
+  }
+  // Each cell against itself and the neighbouring cells after it (each unordered cell pair
+  // once): a particle's candidates are its own cell's members before it, then the members of
+  // those cells, gathered once per cell. The test is Box::min_image's arithmetic, written out
+  // over arrays so that it vectorises (the same operations, so the same pairs to the bit).
+  const Box box = s.box;
+  const double inv = 1.0 / L;
+  std::vector<int> cand;
+  std::vector<double> d2(n), lim(n), qx(n), qy(n), qz(n), qr(n);   // per candidate
+  for (int c = 0; c < ncell; ++c) {
+    if (start[c] == start[c + 1]) continue;
+    const int cx = c % nc, cy = (c / nc) % nc, cz = c / (nc * nc);
+    cand.clear();
+    for (int k = start[c]; k < start[c + 1]; ++k) cand.push_back(k);
+    for (int dz = -1; dz <= 1; ++dz)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          const int c2 = (((cz + dz + nc) % nc) * nc + (cy + dy + nc) % nc) * nc + (cx + dx + nc) % nc;
+          if (c2 <= c) continue;
+          for (int k = start[c2]; k < start[c2 + 1]; ++k) cand.push_back(k);
+        }
+    const int own = start[c + 1] - start[c];
+    const int nk = static_cast<int>(cand.size());
+    if (static_cast<int>(d2.size()) < nk) {
+      for (auto* v : {&d2, &lim, &qx, &qy, &qz, &qr}) v->resize(nk);
+    }
+    for (int m = 0; m < nk; ++m) {
+      const int kb = cand[m];
+      qx[m] = px[kb], qy[m] = py[kb], qz[m] = pz[kb], qr[m] = pr[kb];
+    }
+    for (int a = 0; a < own; ++a) {
+      const int ka = start[c] + a;
+      const double xi = px[ka], yi = py[ka], zi = pz[ka], ai = pr[ka];
+      const int* cd = cand.data();
+      double* d2p = d2.data();
+      double* limp = lim.data();
+      const double *qxp = qx.data(), *qyp = qy.data(), *qzp = qz.data(), *qrp = qr.data();
+      // Candidates: the own cell's members before a, then the later cells' (from own on).
+#pragma GCC ivdep
+      for (int m = 0; m < nk; ++m) {
+        double rx = qxp[m] - xi, ry = qyp[m] - yi, rz = qzp[m] - zi;
+        const double kzd = Box::nearest(rz * inv);
+        rx -= kzd * box.shift_x;
+        ry -= kzd * box.shift_y;
+        rz -= kzd * L;
+        rx -= L * Box::nearest(rx * inv);
+        ry -= L * Box::nearest(ry * inv);
+        d2p[m] = (rx * rx + ry * ry) + rz * rz;
+        const double l = ai + qrp[m] + gap_cutoff;
+        limp[m] = l * l;
       }
-  std::sort(out.begin(), out.end(), [](PairIndex a, PairIndex b) { return a.i != b.i ? a.i < b.i : a.j < b.j; });
-  return out;
+      for (int m = 0; m < nk; ++m) {
+        if (m >= a && m < own) continue;   // the own cell: only the members before a
+        if (d2p[m] < limp[m]) {
+          const int i = order[ka], j = order[cd[m]];
+          out.push_back(i < j ? PairIndex{i, j} : PairIndex{j, i});
+        }
+      }
+    }
+  }
+  // Sorted by (i, j): bucketed by i (counting sort), each bucket (a few pairs) by j.
+  std::vector<int> first(n + 1, 0);
+  for (const PairIndex& p : out) ++first[p.i + 1];
+  for (int i = 0; i < n; ++i) first[i + 1] += first[i];
+  std::vector<PairIndex> sorted(out.size());
+  {
+    std::vector<int> fill(first.begin(), first.end() - 1);
+    for (const PairIndex& p : out) sorted[fill[p.i]++] = p;
+  }
+  for (int i = 0; i < n; ++i)
+    std::sort(sorted.begin() + first[i], sorted.begin() + first[i + 1], [](PairIndex x, PairIndex y) { return x.j < y.j; });
+  return sorted;
 }
 
 void NeighbourList::build(const State& s) {
@@ -88,12 +154,19 @@ void NeighbourList::build(const State& s) {
 
 bool NeighbourList::update(const State& s, bool force) {
   if (!force && built_) {
-    // Relative displacement of a listed-range pair: its non-affine parts plus the affine
-    // shear of its separation, |d gamma| * |dz| <= |d gamma| * reach.
-    double dmax2 = 0;
-    for (int i = 0; i < s.size(); ++i) dmax2 = std::max(dmax2, (s.nonaffine[i] - ref_nonaffine_[i]).squaredNorm());
+    // Relative displacement of a listed-range pair: its non-affine parts, at most the sum of the
+    // two largest non-affine displacements since the build (of two distinct particles), plus the
+    // affine shear of its separation, |d gamma| * |dz| <= |d gamma| * reach.
+    double first2 = 0, second2 = 0;
+    for (int i = 0; i < s.size(); ++i) {
+      const double d2 = (s.nonaffine[i] - ref_nonaffine_[i]).squaredNorm();
+      if (d2 > second2) {
+        second2 = std::min(d2, first2);
+        first2 = std::max(d2, first2);
+      }
+    }
     const double dg = std::hypot(s.strain[0] - ref_strain_[0], s.strain[1] - ref_strain_[1]);
-    if (2.0 * std::sqrt(dmax2) + dg * max_reach_ < skin_) return false;
+    if (std::sqrt(first2) + std::sqrt(second2) + dg * max_reach_ < skin_) return false;
   }
   build(s);
   return true;
