@@ -7,10 +7,11 @@ namespace shearfarm {
 
 struct CostModel {
   // Calibration: microseconds per particle per time step of the explicit integrator at
-  // phi = 0.5, mu = 0 (bench_step, x86-64-v3 build: 57 us/step at N = 500, phi 0.5, mu 0.5,
-  // i.e. 0.095 per particle-step without the friction factor 1.2; with a second job on the
-  // machine up to 1.5 times that; `shearfarm run --json` prints us_per_step to recalibrate).
-  double us_per_particle_step = 0.095;
+  // phi = 0.5, mu = 0 (bench_step, x86-64-v4 build: 53 us/step at N = 500, phi 0.5, mu 0.5,
+  // i.e. 0.088 per particle-step without the friction factor 1.2; 57 us with the x86-64-v3
+  // build; with a second job on the machine up to 1.5 times that; `shearfarm run --json` prints
+  // us_per_step to recalibrate).
+  double us_per_particle_step = 0.088;
 
   // Seconds to simulate `strain` strain units of this scene.
   double seconds(const Scene& s, double strain) const;
