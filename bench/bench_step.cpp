@@ -36,14 +36,36 @@ int main(int argc, char** argv) {
   std::vector<std::string> integrators{"explicit"};
   double seconds = 2.0;
   int repeats = 3;
-  for (int a = 1; a + 1 < argc; a += 2) {
+  const char* usage =
+      "usage: bench_step [--particles N[,N...]] [--phi P[,P...]] [--mu M[,M...]] [--integrator I[,I...]]\n"
+      "                  [--seconds S] [--repeats R]\n"
+      "Prints microseconds per step and strain per wall-second of each scene (OS gamma0 0.5 from a\n"
+      "settled random packing), medians of R timings of S wall-seconds, all in this run.\n"
+      "Defaults: N 500, phi 0.40,0.50,0.55, mu 0,0.5, integrator explicit, S 2, R 3.\n";
+  for (int a = 1; a < argc; a += 2) {
     const std::string k = argv[a];
+    if (k == "--help" || k == "-h") {
+      std::fputs(usage, stdout);
+      return 0;
+    }
+    if (a + 1 >= argc) {
+      std::fprintf(stderr, "bench_step: %s needs a value\n%s", k.c_str(), usage);
+      return 2;
+    }
     if (k == "--particles") ns = list<int>(argv[a + 1]);
     else if (k == "--phi") phis = list<double>(argv[a + 1]);
     else if (k == "--mu") mus = list<double>(argv[a + 1]);
     else if (k == "--integrator") integrators = list<std::string>(argv[a + 1]);
     else if (k == "--seconds") seconds = std::atof(argv[a + 1]);
     else if (k == "--repeats") repeats = std::atoi(argv[a + 1]);
+    else {
+      std::fprintf(stderr, "bench_step: unknown option %s\n%s", k.c_str(), usage);
+      return 2;
+    }
+  }
+  if (!(seconds > 0) || repeats < 1) {
+    std::fprintf(stderr, "bench_step: --seconds must be > 0 and --repeats >= 1\n");
+    return 2;
   }
   std::printf("%-11s %6s %5s %4s %12s %14s %14s %10s\n", "integrator", "N", "phi", "mu", "dt", "us/step", "strain/s", "us/step/N");
   for (const auto& integ : integrators)

@@ -8,7 +8,7 @@
 // step's affine increment and half its non-affine motion at the warm-start velocity, the midpoint
 // rule for the configuration. At x^n instead, the gaps and normals lag the motion by half a step,
 // an O(dt) error: eta* +0.13% and Z -3% (phi 0.40) at the default dt in the same-state study
-// (README "Time step"), which the mid-step configuration reduces to -0.1% and +0.2%.
+// (docs/time-step.md), which the mid-step configuration reduces to -0.1% and +0.2%.
 // Contacts: in both schemes the normal springs and the sliding tangential springs are explicit.
 // With inertia a sticking tangential spring takes the implicit midpoint rule
 // (ForceMode::contacts_midpoint_and_record: K = kt/4 on the new slip, the spring advancing by
@@ -512,7 +512,7 @@ class Implicit final : public Integrator {
   bool inertialess_;
   // Relative residual. With the extrapolated warm start a 1e-4 solve equals a 1e-9 solve to
   // 1.3e-4 in eta* and 6e-4 in Z over 0.4 strain from one state (phi 0.40-0.55, OS and RS;
-  // README "Time step") at 4 iterations per step instead of 9 (1e-5) or 41 (1e-9); a 1e-4 solve
+  // docs/time-step.md) at 4 iterations per step instead of 9 (1e-5) or 41 (1e-9); a 1e-4 solve
   // from the last solution alone was not converged (0.1% in eta*, 1.5% in Z).
   static constexpr double tolerance_ = 1e-4;
   static constexpr int max_iterations_ = 500;

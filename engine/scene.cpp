@@ -61,7 +61,7 @@ double Scene::cycle_period() const {
 double Scene::time_step() const { return dt ? *dt : default_time_step(*this); }
 
 double default_time_step(const Scene& s) {
-  // From the dt study (README "Time step"; N = 200, phi = 0.5, mu = 0.5, OS gamma0 = 0.05):
+  // From the dt study (docs/time-step.md; N = 200, phi = 0.5, mu = 0.5, OS gamma0 = 0.05):
   // - explicit: t_lub = m_small / (2 X^A(h_in)), the relaxation time of the closest pair of
   //   small spheres (4.4e-4 at the paper's St). The scheme stays stable up to ~2.7 t_lub, but from
   //   ~1.8 t_lub the lubrication overshoots, contacts vanish and eta* comes out 30% low; at
@@ -79,7 +79,7 @@ double default_time_step(const Scene& s) {
   //   0.0094, 0.0141 and 0.0189 (1-2% is the noise of decorrelated trajectories; explicit at St
   //   0.0025: 175.9), and 167.9 at 0.0283, where the solver needs 35 iterations per step instead
   //   of 13. At OS gamma0 0.1 (`shearfarm converge`) half, once and twice the default agree to 2e-5
-  //   in eta*. README "Time step".
+  //   in eta*. docs/time-step.md.
   const double rho = s.density();
   const double m_small = 4.0 / 3.0 * defaults::pi * rho;
   const double xa_max = 6.0 * defaults::pi * 0.25 / s.h_in;   // equal unit spheres, 1/xi term

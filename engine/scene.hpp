@@ -42,7 +42,7 @@ struct Scene {
   double min_strain = 0.0;              // never stop for target_error before this measured strain
   std::optional<double> target_error;   // stop when rel. std. error of eta* falls below this
   std::optional<double> dt;             // time step [rho a1^2/eta0 units]; default from the integrator
-  IntegratorKind integrator = IntegratorKind::implicit;   // the best accurate one; explicit_verlet is the reference (README: Time step)
+  IntegratorKind integrator = IntegratorKind::implicit;   // the best accurate one; explicit_verlet is the reference (docs/time-step.md)
   bool rotation = true;                 // rotational degrees of freedom
   std::optional<std::string> init_file; // start from this configuration instead of random
 
@@ -59,7 +59,7 @@ struct Scene {
   void validate() const;
 };
 
-// The default time step of each integrator (chosen from the dt study in README "Time step").
+// The default time step of each integrator (chosen from the dt study in docs/time-step.md).
 double default_time_step(const Scene& s);
 
 }  // namespace shearfarm

@@ -50,7 +50,7 @@ def table(rows):
                    "(empty where an error is unknown, e.g. fewer than 8 steady cycles).")
     if any(r["integrator"] == "inertialess" for r in rows):
         t.notes.append("inertialess: the St -> 0 limit, against a reference at the scene's St; its deviations "
-                       "include the physical effect of that inertia (README \"Time step\").")
+                       "include the physical effect of that inertia (docs/time-step.md).")
     failed = [r for r in rows if r["status"] != "done"]
     for r in failed:
         t.notes.append(f"{r['study']} {r['integrator']} dt={r['dt']:g}: {r['status']}"

@@ -22,7 +22,7 @@ SECTIONS = (  # (heading, quantities tabled in it)
 )
 
 
-# The integrator study at the default scenes (`shearfarm converge`, see the README "Time step"),
+# The integrator study at the default scenes (`shearfarm converge`, see docs/time-step.md),
 # as measured for this version: shown when the database holds no study of its own. The file
 # holds the rows only; their table comes from the project's schema.
 BUNDLED_STUDY = pathlib.Path(__file__).resolve().parent.parent / "data" / "work_precision.sql"
