@@ -27,15 +27,20 @@ struct Box {
   // Exact whenever the true minimum distance is below L/2.
   Vec3 min_image(const Vec3& ri, const Vec3& rj, int& k_z) const {
     Vec3 r = rj - ri;
-    const double inv = 1.0 / L;
-    const double kz = nearest(r.z() * inv);
-    r.x() -= kz * shift_x;
-    r.y() -= kz * shift_y;
-    r.z() -= kz * L;
-    r.x() -= L * nearest(r.x() * inv);
-    r.y() -= L * nearest(r.y() * inv);
-    k_z = static_cast<int>(kz);
+    k_z = static_cast<int>(reduce_to_min_image(r.x(), r.y(), r.z()));
     return r;
+  }
+  // The same on a separation's components, in place, returning k_z as a double: plain scalar
+  // operations, so that a loop over arrays of separations vectorises with the same bits.
+  double reduce_to_min_image(double& x, double& y, double& z) const {
+    const double inv = 1.0 / L;
+    const double kz = nearest(z * inv);
+    x -= kz * shift_x;
+    y -= kz * shift_y;
+    z -= kz * L;
+    x -= L * nearest(x * inv);
+    y -= L * nearest(y * inv);
+    return kz;
   }
 
   // Nearest integer (as a double) of |x| < 2^51 in two additions: adding and subtracting 1.5 2^52

@@ -6,6 +6,22 @@
 
 namespace shearfarm {
 
+namespace {
+
+// A counting sort: the stable order of items 0..n-1 by their bucket key(k) in [0, nb), with each
+// bucket's start in it (nb + 1 offsets into `start`).
+template <class Key>
+std::vector<int> bucket_order(int n, int nb, Key&& key, std::vector<int>& start) {
+  start.assign(nb + 1, 0);
+  for (int k = 0; k < n; ++k) ++start[key(k) + 1];
+  for (int b = 0; b < nb; ++b) start[b + 1] += start[b];
+  std::vector<int> order(n), fill(start.begin(), start.end() - 1);
+  for (int k = 0; k < n; ++k) order[fill[key(k)]++] = k;
+  return order;
+}
+
+}  // namespace
+
 NeighbourList::NeighbourList(double h_out, double skin, bool keep_springs)
     : h_out_(h_out), skin_(skin), keep_springs_(keep_springs) {}
 
@@ -34,7 +50,7 @@ std::vector<PairIndex> NeighbourList::pairs_within(const State& s, double gap_cu
   // Particles sorted by cell (counting sort, ascending index within a cell), their positions and
   // radii copied in that order, so that each cell's members are contiguous.
   const int ncell = nc * nc * nc;
-  std::vector<int> start(ncell + 1, 0), cell_of(n), order(n);
+  std::vector<int> cell_of(n);
   auto frac = [&](double v) { v -= std::floor(v); return v >= 1.0 ? 0.0 : v; };
   for (int i = 0; i < n; ++i) {
     const Vec3& p = s.pos[i];
@@ -45,13 +61,9 @@ std::vector<PairIndex> NeighbourList::pairs_within(const State& s, double gap_cu
     const int cy = std::min(nc - 1, static_cast<int>(fy * nc));
     const int cz = std::min(nc - 1, static_cast<int>(frac(fz) * nc));
     cell_of[i] = (cz * nc + cy) * nc + cx;
-    ++start[cell_of[i] + 1];
   }
-  for (int c = 0; c < ncell; ++c) start[c + 1] += start[c];
-  {
-    std::vector<int> fill(start.begin(), start.end() - 1);
-    for (int i = 0; i < n; ++i) order[fill[cell_of[i]]++] = i;
-  }
+  std::vector<int> start;
+  const std::vector<int> order = bucket_order(n, ncell, [&](int i) { return cell_of[i]; }, start);
   std::vector<double> px(n), py(n), pz(n), pr(n);
   for (int k = 0; k < n; ++k) {
     const int i = order[k];
@@ -59,12 +71,11 @@ std::vector<PairIndex> NeighbourList::pairs_within(const State& s, double gap_cu
   }
   // Each cell against itself and the neighbouring cells after it (each unordered cell pair
   // once): a particle's candidates are its own cell's members before it, then the members of
-  // those cells, gathered once per cell. The test is Box::min_image's arithmetic, written out
-  // over arrays so that it vectorises (the same operations, so the same pairs to the bit).
+  // those cells, gathered once per cell. The test is Box::min_image's (reduce_to_min_image) over
+  // arrays, so that it vectorises with the same bits and finds the same pairs.
   const Box box = s.box;
-  const double inv = 1.0 / L;
   std::vector<int> cand;
-  std::vector<double> d2(n), lim(n), qx(n), qy(n), qz(n), qr(n);   // per candidate
+  std::vector<double> d2(n), lim(n), qx(n), qy(n), qz(n), qr(n);   // per candidate (at most n)
   for (int c = 0; c < ncell; ++c) {
     if (start[c] == start[c + 1]) continue;
     const int cx = c % nc, cy = (c / nc) % nc, cz = c / (nc * nc);
@@ -79,9 +90,6 @@ std::vector<PairIndex> NeighbourList::pairs_within(const State& s, double gap_cu
         }
     const int own = start[c + 1] - start[c];
     const int nk = static_cast<int>(cand.size());
-    if (static_cast<int>(d2.size()) < nk) {
-      for (auto* v : {&d2, &lim, &qx, &qy, &qz, &qr}) v->resize(nk);
-    }
     for (int m = 0; m < nk; ++m) {
       const int kb = cand[m];
       qx[m] = px[kb], qy[m] = py[kb], qz[m] = pz[kb], qr[m] = pr[kb];
@@ -97,12 +105,7 @@ std::vector<PairIndex> NeighbourList::pairs_within(const State& s, double gap_cu
 #pragma GCC ivdep
       for (int m = 0; m < nk; ++m) {
         double rx = qxp[m] - xi, ry = qyp[m] - yi, rz = qzp[m] - zi;
-        const double kzd = Box::nearest(rz * inv);
-        rx -= kzd * box.shift_x;
-        ry -= kzd * box.shift_y;
-        rz -= kzd * L;
-        rx -= L * Box::nearest(rx * inv);
-        ry -= L * Box::nearest(ry * inv);
+        box.reduce_to_min_image(rx, ry, rz);
         d2p[m] = (rx * rx + ry * ry) + rz * rz;
         const double l = ai + qrp[m] + gap_cutoff;
         limp[m] = l * l;
@@ -116,15 +119,11 @@ std::vector<PairIndex> NeighbourList::pairs_within(const State& s, double gap_cu
       }
     }
   }
-  // Sorted by (i, j): bucketed by i (counting sort), each bucket (a few pairs) by j.
-  std::vector<int> first(n + 1, 0);
-  for (const PairIndex& p : out) ++first[p.i + 1];
-  for (int i = 0; i < n; ++i) first[i + 1] += first[i];
+  // Sorted by (i, j): bucketed by i, each bucket (a few pairs) by j.
+  std::vector<int> first;
+  const std::vector<int> by_i = bucket_order(static_cast<int>(out.size()), n, [&](int k) { return out[k].i; }, first);
   std::vector<PairIndex> sorted(out.size());
-  {
-    std::vector<int> fill(first.begin(), first.end() - 1);
-    for (const PairIndex& p : out) sorted[fill[p.i]++] = p;
-  }
+  for (std::size_t k = 0; k < out.size(); ++k) sorted[k] = out[by_i[k]];
   for (int i = 0; i < n; ++i)
     std::sort(sorted.begin() + first[i], sorted.begin() + first[i + 1], [](PairIndex x, PairIndex y) { return x.j < y.j; });
   return sorted;
