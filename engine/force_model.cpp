@@ -219,76 +219,39 @@ void ForceModel::compute_impl(const State& s, const std::vector<Vec3>& u, const 
     const std::size_t m1 = std::min(pairs.size(), m0 + detail::pair_block);
 
     // (1) Minimum images; the pairs beyond range are dropped (and a friction spring forgets them).
-    // The separations of the block first, then Box::min_image's arithmetic over them in a loop
-    // that vectorises (reduce_to_min_image: the same bits), then the pairs within range kept in
-    // place, in order.
-    const int nb = static_cast<int>(m1 - m0);
-    for (int t = 0; t < nb; ++t) {
-      const int i = pairs[m0 + t].i, j = pairs[m0 + t].j;
-      const int ci = species[i] * ns + species[j];
-      b.i[t] = i;
-      b.j[t] = j;
-      b.coef[t] = ci;
-      b.rx[t] = s.pos[j].x() - s.pos[i].x();
-      b.ry[t] = s.pos[j].y() - s.pos[i].y();
-      b.rz[t] = s.pos[j].z() - s.pos[i].z();
-      const double reach = table[ci].sum + lub.h_out;
-      b.reach2[t] = reach * reach;
-    }
-#pragma GCC ivdep
-    for (int t = 0; t < nb; ++t) {
-      double x = b.rx[t], y = b.ry[t], z = b.rz[t];
-      b.kzd[t] = box.reduce_to_min_image(x, y, z);
-      b.rx[t] = x, b.ry[t] = y, b.rz[t] = z;
-      b.d2[t] = (x * x + y * y) + z * z;
-    }
     int nq = 0;
-    for (int t = 0; t < nb; ++t) {
-      if (b.d2[t] >= b.reach2[t]) {
-        if constexpr (Friction) springs[m0 + t].setZero();
+    for (std::size_t m = m0; m < m1; ++m) {
+      const int i = pairs[m].i, j = pairs[m].j;
+      int kz;
+      const Vec3 r = box.min_image(s.pos[i], s.pos[j], kz);
+      const int ci = species[i] * ns + species[j];
+      const PairCoefficients& c = table[ci];
+      const double reach = c.sum + lub.h_out;
+      const double d2 = r.squaredNorm();
+      if (d2 >= reach * reach) {
+        if constexpr (Friction) springs[m].setZero();
         continue;
       }
-      const PairCoefficients& c = table[b.coef[t]];
-      b.m[nq] = static_cast<int>(m0) + t;
-      b.i[nq] = b.i[t];
-      b.j[nq] = b.j[t];
-      b.kz[nq] = static_cast<int>(b.kzd[t]);
-      b.coef[nq] = b.coef[t];
-      b.rx[nq] = b.rx[t];
-      b.ry[nq] = b.ry[t];
-      b.rz[nq] = b.rz[t];
-      b.d2[nq] = b.d2[t];
+      b.m[nq] = static_cast<int>(m);
+      b.i[nq] = i;
+      b.j[nq] = j;
+      b.kz[nq] = kz;
+      b.coef[nq] = ci;
+      b.rx[nq] = r.x();
+      b.ry[nq] = r.y();
+      b.rz[nq] = r.z();
+      b.d2[nq] = d2;
       b.sum[nq] = c.sum;
       b.two_over_sum[nq] = c.two_over_sum;
       ++nq;
     }
 
-    // (2) Geometry, and the logarithms, when lubrication is applied here. Otherwise only the
-    // contacts need it (the integrator takes the lubrication at its own configuration): the pairs
-    // that may touch, sqrt(d2) < a_i + a_j with a margin for the rounding of d2 and of the square,
-    // take the operations of pair_geometry one by one (the same bits), and h < 0 decides.
-    int ncand = 0;
-    if (apply_lub) {
-      block_geometry(b, nq, lub.h_in, true);
-    } else {
-      for (int k = 0; k < nq; ++k) {
-        b.contact[ncand] = k;
-        ncand += b.d2[k] < b.sum[k] * b.sum[k] * (1.0 + 1e-12);
-      }
-      for (int c = 0; c < ncand; ++c) {
-        const int k = b.contact[c];
-        const double d = std::sqrt(b.d2[k]);
-        b.nx[k] = b.rx[k] / d;
-        b.ny[k] = b.ry[k] / d;
-        b.nz[k] = b.rz[k] / d;
-        b.h[k] = d - b.sum[k];
-      }
-    }
+    // (2) Geometry, and the logarithms when lubrication is applied here.
+    block_geometry(b, nq, lub.h_in, apply_lub);
 
     // (3) Resistances (when lubrication is applied here), relative velocities and spins; the
     // contacts are listed.
     if (apply_lub)
-#pragma GCC ivdep
       for (int k = 0; k < nq; ++k) {
         const Resistance res = Lubrication::resistance_at(table[b.coef[k]], b.xi[k], b.lg[k]);
         b.xa[k] = res.xa;
@@ -323,8 +286,7 @@ void ForceModel::compute_impl(const State& s, const std::vector<Vec3>& u, const 
         nc += b.h[k] < 0.0;
       }
     } else {
-      for (int c = 0; c < ncand; ++c) {
-        const int k = b.contact[c];
+      for (int k = 0; k < nq; ++k) {
         b.contact[nc] = k;
         nc += b.h[k] < 0.0;
       }
@@ -384,33 +346,20 @@ void ForceModel::compute_impl(const State& s, const std::vector<Vec3>& u, const 
       b.fc[c] = Fc;
     }
 
-    // (6) Sums, in list order. Without lubrication here only the contacts add anything: they
-    // alone are visited, in the same order, so that the sums are the same.
-    auto first_particle = [&](int i) {
-      if (i == cur) return;
-      if (cur >= 0) {
-        out.force[cur] = f_cur;
-        out.torque[cur] = t_cur;
+    // (6) Sums, in list order.
+    for (int k = 0, c = 0; k < nq; ++k) {
+      const int i = b.i[k], j = b.j[k];
+      if (i != cur) {
+        if (cur >= 0) {
+          out.force[cur] = f_cur;
+          out.torque[cur] = t_cur;
+        }
+        cur = i;
+        f_cur = out.force[i];
+        t_cur = out.torque[i];
       }
-      cur = i;
-      f_cur = out.force[i];
-      t_cur = out.torque[i];
-    };
-    auto add_contact = [&](int k, int c) {
-      const int j = b.j[k];
-      if constexpr (Friction && Rotation) {
-        t_cur += b.tci[c];
-        out.torque[j] += b.tcj[c];
-      }
-      const Vec3& Fc = b.fc[c];
-      f_cur += Fc;
-      out.force[j] -= Fc;
-      sc.noalias() += Fc * Vec3(b.rx[k], b.ry[k], b.rz[k]).transpose();
-    };
-    if (apply_lub) {
-      for (int k = 0, c = 0; k < nq; ++k) {
-        const int j = b.j[k];
-        first_particle(b.i[k]);
+      const Vec3 r(b.rx[k], b.ry[k], b.rz[k]);
+      if (apply_lub) {
         const Vec3 Fi(b.fx[k], b.fy[k], b.fz[k]);
         f_cur += Fi;
         out.force[j] -= Fi;
@@ -418,13 +367,18 @@ void ForceModel::compute_impl(const State& s, const std::vector<Vec3>& u, const 
           t_cur += Vec3(b.tix[k], b.tiy[k], b.tiz[k]);
           out.torque[j] += Vec3(b.tjx[k], b.tjy[k], b.tjz[k]);
         }
-        sl.noalias() += Fi * Vec3(b.rx[k], b.ry[k], b.rz[k]).transpose();
-        if (c < nc && b.contact[c] == k) add_contact(k, c++);
+        sl.noalias() += Fi * r.transpose();
       }
-    } else {
-      for (int c = 0; c < nc; ++c) {
-        first_particle(b.i[b.contact[c]]);
-        add_contact(b.contact[c], c);
+      if (c < nc && b.contact[c] == k) {
+        if constexpr (Friction && Rotation) {
+          t_cur += b.tci[c];
+          out.torque[j] += b.tcj[c];
+        }
+        const Vec3& Fc = b.fc[c];
+        f_cur += Fc;
+        out.force[j] -= Fc;
+        sc.noalias() += Fc * r.transpose();
+        ++c;
       }
     }
 
@@ -442,9 +396,8 @@ void ForceModel::compute_impl(const State& s, const std::vector<Vec3>& u, const 
         rec.r = Vec3(b.rx[k], b.ry[k], b.rz[k]);
         rec.contact = -1;
         rec.spring = -1;
-        rec.h = 0.0;
+        rec.h = b.h[k];
         if (c < nc && b.contact[c] == k) {
-          rec.h = b.h[k];
           ++c;
           if constexpr (Midpoint) {
             if (b.stick[c - 1]) {

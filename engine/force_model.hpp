@@ -19,7 +19,7 @@ struct ResistancePair {
   int contact = -1;  // index of the pair in the neighbour list when its springs are recorded, else -1
   int spring = -1;   // then the index of its SpringRecord
   Vec3 r;            // separation r_j - r_i (minimum image) at x^n
-  double h = 0;      // gap at x^n of a pair in contact (0 for the others)
+  double h = 0;      // gap
 };
 // The sticking tangential spring of a recorded pair under the implicit midpoint (or trapezoidal)
 // rule: spring_dt/4 (spring_dt/2) times its stiffness kt on the contact-point slip, in the
@@ -61,7 +61,6 @@ struct PairBlock {
   using Lane = std::array<T, pair_block>;
   alignas(64) Lane<int> m, i, j, kz, coef;    // list index, particles, image count, coefficient index
   alignas(64) Lane<double> rx, ry, rz, d2;    // separation r_j - r_i and its squared norm
-  alignas(64) Lane<double> kzd, reach2;       // before the range test: image count, squared range
   alignas(64) Lane<double> sum, two_over_sum; // a_i + a_j and 2 / (a_i + a_j)
   alignas(64) Lane<double> nx, ny, nz, h, xi, lg;   // unit normal, gap, xi and -ln(xi)
   alignas(64) Lane<double> xa, ya, yb_ii, yb_ji, yc_ii, yc_jj, yc_ij;   // lubrication resistances
