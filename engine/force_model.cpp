@@ -133,6 +133,66 @@ void block_lubrication(PairBlock& b, int n) {
                                     b.tjz.data()});
 }
 
+
+}  // namespace
+
+template <bool Rotation>
+void midpoint_contact_columns(detail::PairBlock& b, int nc, const Contact& contact, double dt, bool trapezoidal) {
+  const double kn = contact.kn, kt = contact.kt, mukn = contact.mu * contact.kn, nkt = -contact.kt;
+  const double quarter_dt = 0.25 * dt;
+#pragma GCC ivdep
+  for (int c = 0; c < nc; ++c) {
+    const double h = b.ch[c], nx = b.cnx[c], ny = b.cny[c], nz = b.cnz[c];
+    const double ai = b.cai[c], aj = b.caj[c];
+    b.cfrac[c] = -h / std::min(ai, aj);
+    // Contact::normal_force.
+    const double fn = kn * h;
+    const double fx = fn * nx, fy = fn * ny, fz = fn * nz;
+    // The contact-point slip v + (a_i w_i + a_j w_j) x n.
+    double sx = b.cvx[c], sy = b.cvy[c], sz = b.cvz[c];
+    if constexpr (Rotation) {
+      const double qx = ai * b.cwix[c] + aj * b.cwjx[c];
+      const double qy = ai * b.cwiy[c] + aj * b.cwjy[c];
+      const double qz = ai * b.cwiz[c] + aj * b.cwjz[c];
+      sx = sx + (qy * nz - qz * ny);
+      sy = sy + (qz * nx - qx * nz);
+      sz = sz + (qx * ny - qy * nx);
+    }
+    // Contact::tangential_force on a copy of the spring: projected, advanced, capped.
+    const double x0 = b.csx[c], y0 = b.csy[c], z0 = b.csz[c];
+    const double d = (nx * x0 + ny * y0) + nz * z0;
+    const double px = x0 - d * nx, py = y0 - d * ny, pz = z0 - d * nz;
+    const double e = (nx * sx + ny * sy) + nz * sz;
+    double x = px + dt * (sx - e * nx), y = py + dt * (sy - e * ny), z = pz + dt * (sz - e * nz);
+    const double limit = mukn * std::abs(h);
+    const double f = kt * std::sqrt((x * x + y * y) + z * z);
+    const double q = limit / f;
+    const double scale = f > limit ? q : 1.0;
+    x = x * scale, y = y * scale, z = z * scale;
+    // Contact::sliding of the advanced spring; a sticking one takes Contact::midpoint_force on
+    // the projected spring (its slip zero under the trapezoidal rule) and keeps it.
+    const bool stick = !(kt * std::sqrt((x * x + y * y) + z * z) >= limit * (1.0 - 1e-12));
+    const double ux = trapezoidal ? 0.0 : sx, uy = trapezoidal ? 0.0 : sy, uz = trapezoidal ? 0.0 : sz;
+    const double em = (nx * ux + ny * uy) + nz * uz;
+    const double s0x = ux - em * nx, s0y = uy - em * ny, s0z = uz - em * nz;
+    const double tx = stick ? nkt * (px + quarter_dt * s0x) : nkt * x;
+    const double ty = stick ? nkt * (py + quarter_dt * s0y) : nkt * y;
+    const double tz = stick ? nkt * (pz + quarter_dt * s0z) : nkt * z;
+    b.cstick[c] = stick ? 1.0 : 0.0;
+    b.cs0x[c] = s0x, b.cs0y[c] = s0y, b.cs0z[c] = s0z;
+    b.csx[c] = stick ? px : x, b.csy[c] = stick ? py : y, b.csz[c] = stick ? pz : z;
+    b.cfx[c] = fx + tx, b.cfy[c] = fy + ty, b.cfz[c] = fz + tz;
+    if constexpr (Rotation) {
+      const double cx = ny * tz - nz * ty, cy = nz * tx - nx * tz, cz = nx * ty - ny * tx;
+      b.ctix[c] = ai * cx, b.ctiy[c] = ai * cy, b.ctiz[c] = ai * cz;
+      b.ctjx[c] = aj * cx, b.ctjy[c] = aj * cy, b.ctjz[c] = aj * cz;
+    }
+  }
+}
+template void midpoint_contact_columns<true>(detail::PairBlock&, int, const Contact&, double, bool);
+template void midpoint_contact_columns<false>(detail::PairBlock&, int, const Contact&, double, bool);
+
+namespace {
 }  // namespace
 
 void ForceModel::compute(const State& s, const std::vector<Vec3>& u, const std::vector<Vec3>& w,
@@ -304,62 +364,108 @@ void ForceModel::compute_impl(const State& s, const std::vector<Vec3>& u, const 
         else springs[b.m[k]].setZero();
       }
     }
-    for (int c = 0; c < nc; ++c) {
-      const int k = b.contact[c];
-      const int m = b.m[k];
-      const PairCoefficients& cf = table[b.coef[k]];
-      const double h = b.h[k];
-      const Vec3 nrm(b.nx[k], b.ny[k], b.nz[k]);
-      ++contacts;
-      const double frac = -h / std::min(cf.a_i, cf.a_j);
-      if (frac > worst_overlap) {
-        worst_overlap = frac;
-        worst_pair = m;
-      }
-      Vec3 Fc = contact.normal_force(nrm, h);
-      if constexpr (Friction) {
-        Vec3 slip(b.vx[k], b.vy[k], b.vz[k]);
-        if constexpr (Rotation) slip += (cf.a_i * w[b.i[k]] + cf.a_j * w[b.j[k]]).cross(nrm);
-        Vec3 Ft;
-        if constexpr (Midpoint) {
-          // A spring that the explicit advance would leave sliding slides (explicit, as with
-          // ForceMode::all); a sticking one takes the implicit midpoint rule (Contact::
-          // midpoint_force), of which this is the part known at the start of the step.
-          Vec3 xi = springs[m];
-          Ft = contact.tangential_force(nrm, h, slip, spring_dt, xi);
-          b.stick[c] = !contact.sliding(h, xi);
-          if (b.stick[c]) {
-            Ft = contact.midpoint_force(nrm, trapezoidal ? Vec3::Zero() : slip, spring_dt, springs[m], b.slip0[c]);
-          } else {
-            springs[m] = xi;
-          }
-        } else {
-          Ft = contact.tangential_force(nrm, h, slip, spring_dt, springs[m]);
-        }
-        Fc += Ft;
+    if constexpr (Midpoint) {
+      // With the midpoint (or trapezoidal) rule for the sticking springs, whose per-contact chain
+      // of square roots, divisions and selects is long, vectorised across the contacts
+      // (contact_columns, the same bits): the contacts' columns gathered, computed, scattered.
+      for (int c = 0; c < nc; ++c) {
+        const int k = b.contact[c];
+        const PairCoefficients& cf = table[b.coef[k]];
+        b.ch[c] = b.h[k];
+        b.cnx[c] = b.nx[k], b.cny[c] = b.ny[k], b.cnz[c] = b.nz[k];
+        b.cvx[c] = b.vx[k], b.cvy[c] = b.vy[k], b.cvz[c] = b.vz[k];
+        b.cai[c] = cf.a_i, b.caj[c] = cf.a_j;
         if constexpr (Rotation) {
-          const Vec3 nxF = nrm.cross(Ft);
-          b.tci[c] = cf.a_i * nxF;
-          b.tcj[c] = cf.a_j * nxF;
+          b.cwix[c] = b.wix[k], b.cwiy[c] = b.wiy[k], b.cwiz[c] = b.wiz[k];
+          b.cwjx[c] = b.wjx[k], b.cwjy[c] = b.wjy[k], b.cwjz[c] = b.wjz[k];
         }
+        const Vec3& xi = springs[b.m[k]];
+        b.csx[c] = xi.x(), b.csy[c] = xi.y(), b.csz[c] = xi.z();
       }
-      b.fc[c] = Fc;
+      midpoint_contact_columns<Rotation>(b, nc, contact, spring_dt, trapezoidal);
+      contacts += nc;
+      for (int c = 0; c < nc; ++c) {
+        const int k = b.contact[c];
+        if (b.cfrac[c] > worst_overlap) {
+          worst_overlap = b.cfrac[c];
+          worst_pair = b.m[k];
+        }
+        b.fc[c] = Vec3(b.cfx[c], b.cfy[c], b.cfz[c]);
+        springs[b.m[k]] = Vec3(b.csx[c], b.csy[c], b.csz[c]);
+        if constexpr (Rotation) {
+          b.tci[c] = Vec3(b.ctix[c], b.ctiy[c], b.ctiz[c]);
+          b.tcj[c] = Vec3(b.ctjx[c], b.ctjy[c], b.ctjz[c]);
+        }
+        b.stick[c] = b.cstick[c] != 0.0;
+        b.slip0[c] = Vec3(b.cs0x[c], b.cs0y[c], b.cs0z[c]);
+      }
+    } else {
+      // Explicit springs: contact by contact (a vectorised pass did not pay for its gathers here).
+      for (int c = 0; c < nc; ++c) {
+        const int k = b.contact[c];
+        const int m = b.m[k];
+        const PairCoefficients& cf = table[b.coef[k]];
+        const double h = b.h[k];
+        const Vec3 nrm(b.nx[k], b.ny[k], b.nz[k]);
+        ++contacts;
+        const double frac = -h / std::min(cf.a_i, cf.a_j);
+        if (frac > worst_overlap) {
+          worst_overlap = frac;
+          worst_pair = m;
+        }
+        Vec3 Fc = contact.normal_force(nrm, h);
+        if constexpr (Friction) {
+          Vec3 slip(b.vx[k], b.vy[k], b.vz[k]);
+          if constexpr (Rotation) slip += (cf.a_i * w[b.i[k]] + cf.a_j * w[b.j[k]]).cross(nrm);
+          const Vec3 Ft = contact.tangential_force(nrm, h, slip, spring_dt, springs[m]);
+          Fc += Ft;
+          if constexpr (Rotation) {
+            const Vec3 nxF = nrm.cross(Ft);
+            b.tci[c] = cf.a_i * nxF;
+            b.tcj[c] = cf.a_j * nxF;
+          }
+        }
+        b.fc[c] = Fc;
+      }
     }
 
-    // (6) Sums, in list order.
-    for (int k = 0, c = 0; k < nq; ++k) {
-      const int i = b.i[k], j = b.j[k];
-      if (i != cur) {
-        if (cur >= 0) {
-          out.force[cur] = f_cur;
-          out.torque[cur] = t_cur;
+    // (6) Sums, in list order. Without lubrication only the contacts add (the same additions in
+    // the same order, without a test on every pair).
+    if (!apply_lub) {
+      for (int c = 0; c < nc; ++c) {
+        const int k = b.contact[c];
+        const int i = b.i[k], j = b.j[k];
+        if (i != cur) {
+          if (cur >= 0) {
+            out.force[cur] = f_cur;
+            out.torque[cur] = t_cur;
+          }
+          cur = i;
+          f_cur = out.force[i];
+          t_cur = out.torque[i];
         }
-        cur = i;
-        f_cur = out.force[i];
-        t_cur = out.torque[i];
+        if constexpr (Friction && Rotation) {
+          t_cur += b.tci[c];
+          out.torque[j] += b.tcj[c];
+        }
+        const Vec3& Fc = b.fc[c];
+        f_cur += Fc;
+        out.force[j] -= Fc;
+        sc.noalias() += Fc * Vec3(b.rx[k], b.ry[k], b.rz[k]).transpose();
       }
-      const Vec3 r(b.rx[k], b.ry[k], b.rz[k]);
-      if (apply_lub) {
+    } else {
+      for (int k = 0, c = 0; k < nq; ++k) {
+        const int i = b.i[k], j = b.j[k];
+        if (i != cur) {
+          if (cur >= 0) {
+            out.force[cur] = f_cur;
+            out.torque[cur] = t_cur;
+          }
+          cur = i;
+          f_cur = out.force[i];
+          t_cur = out.torque[i];
+        }
+        const Vec3 r(b.rx[k], b.ry[k], b.rz[k]);
         const Vec3 Fi(b.fx[k], b.fy[k], b.fz[k]);
         f_cur += Fi;
         out.force[j] -= Fi;
@@ -368,17 +474,17 @@ void ForceModel::compute_impl(const State& s, const std::vector<Vec3>& u, const 
           out.torque[j] += Vec3(b.tjx[k], b.tjy[k], b.tjz[k]);
         }
         sl.noalias() += Fi * r.transpose();
-      }
-      if (c < nc && b.contact[c] == k) {
-        if constexpr (Friction && Rotation) {
-          t_cur += b.tci[c];
-          out.torque[j] += b.tcj[c];
+        if (c < nc && b.contact[c] == k) {
+          if constexpr (Friction && Rotation) {
+            t_cur += b.tci[c];
+            out.torque[j] += b.tcj[c];
+          }
+          const Vec3& Fc = b.fc[c];
+          f_cur += Fc;
+          out.force[j] -= Fc;
+          sc.noalias() += Fc * r.transpose();
+          ++c;
         }
-        const Vec3& Fc = b.fc[c];
-        f_cur += Fc;
-        out.force[j] -= Fc;
-        sc.noalias() += Fc * r.transpose();
-        ++c;
       }
     }
 

@@ -72,6 +72,12 @@ struct PairBlock {
   alignas(64) Lane<Vec3> fc, tci, tcj;
   alignas(64) Lane<int> stick;
   alignas(64) Lane<Vec3> slip0;
+  // The contacts' own columns (midpoint_contact_columns): gap, normal, relative velocity, spins
+  // and radii; the spring in and out; the total contact force on i, the torques on i and j, the
+  // overlap fraction, whether each sticks and its start-of-step slip.
+  alignas(64) Lane<double> ch, cnx, cny, cnz, cvx, cvy, cvz, cwix, cwiy, cwiz, cwjx, cwjy, cwjz, cai, caj;
+  alignas(64) Lane<double> csx, csy, csz, cfx, cfy, cfz, ctix, ctiy, ctiz, ctjx, ctjy, ctjz, cfrac;
+  alignas(64) Lane<double> cstick, cs0x, cs0y, cs0z;
 };
 
 }  // namespace detail
@@ -94,6 +100,17 @@ struct LubricationColumns {
 };
 template <bool Rotation>
 void lubrication_columns(int n, const LubricationColumns& c);
+
+// The contacts of a block under the midpoint (or trapezoidal) rule for sticking tangential
+// springs (ForceMode::contacts_*_and_record, with friction), vectorised across its nc contacts:
+// the operations of Contact::normal_force, tangential_force, sliding and midpoint_force in their
+// order (Eigen's Vec3 dot and squared norm as (x0 y0 + x1 y1) + x2 y2, its cross products component
+// by component) with selects for branches, so the same bits as contact by contact. Reads the
+// block's contact columns ch ... caj and the spring csx, csy, csz; writes the spring (advanced if
+// sliding, projected if sticking), the force cf on i, the torques cti, ctj (with rotation), cfrac
+// (overlap over the smaller radius), cstick (1 or 0) and the start-of-step slip cs0.
+template <bool Rotation>
+void midpoint_contact_columns(detail::PairBlock& b, int nc, const Contact& contact, double dt, bool trapezoidal);
 
 enum class ForceMode {
   all,                           // drag + lubrication + contacts, all applied (explicit integration)

@@ -4,6 +4,7 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <cstring>
 #include <random>
 
 #include "engine/force_model.hpp"
@@ -291,5 +292,97 @@ TEST_CASE("inertialess contact springs load as the continuous limit does, from r
     const double e = (inertialess_spring_load(dt) - ref).norm() / ref.norm();
     INFO("spring " << ref.transpose() << ", relative error at dt " << dt << ": " << e);
     CHECK(e < (dt > 5e-4 ? 5e-3 : 1e-4));
+  }
+}
+
+namespace {
+
+// The bits of a double, so that a comparison fails on any difference, even of the sign of zero.
+bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+bool same_bits(const Vec3& a, const Vec3& b) {
+  return same_bits(a.x(), b.x()) && same_bits(a.y(), b.y()) && same_bits(a.z(), b.z());
+}
+
+// midpoint_contact_columns against the per-contact rule it vectorises (Contact's methods, as the
+// implicit integrators' force pass applied them contact by contact), for one block of contacts.
+template <bool Rotation>
+void check_midpoint_columns(bool trapezoidal, std::uint64_t seed) {
+  std::mt19937_64 g(seed);
+  std::uniform_real_distribution<double> ud(0.0, 1.0);
+  std::normal_distribution<double> nd;
+  const Contact contact{1e4, 2857.14, 0.5};
+  const double dt = 0.0189;
+  const int nc = detail::pair_block;
+  detail::PairBlock b;
+  struct Expected {
+    Vec3 force, spring, ti, tj, slip0;
+    bool stick;
+    double frac;
+  };
+  std::vector<Expected> want(nc);
+  int sticking = 0;
+  for (int c = 0; c < nc; ++c) {
+    const Vec3 n = random_unit(g);
+    const double h = -0.01 * ud(g);
+    const double ai = c % 2 ? 1.0 : 1.4, aj = c % 3 ? 1.4 : 1.0;
+    const Vec3 v(0.05 * nd(g), 0.05 * nd(g), 0.05 * nd(g));
+    const Vec3 wi(0.05 * nd(g), 0.05 * nd(g), 0.05 * nd(g)), wj(0.05 * nd(g), 0.05 * nd(g), 0.05 * nd(g));
+    // Springs from well inside to beyond the Coulomb limit mu kn |h| / kt, so both rules act.
+    const Vec3 spring = (3.0 * ud(g) * contact.mu * contact.kn * std::abs(h) / contact.kt) * random_unit(g);
+    b.ch[c] = h;
+    b.cnx[c] = n.x(), b.cny[c] = n.y(), b.cnz[c] = n.z();
+    b.cvx[c] = v.x(), b.cvy[c] = v.y(), b.cvz[c] = v.z();
+    b.cwix[c] = wi.x(), b.cwiy[c] = wi.y(), b.cwiz[c] = wi.z();
+    b.cwjx[c] = wj.x(), b.cwjy[c] = wj.y(), b.cwjz[c] = wj.z();
+    b.cai[c] = ai, b.caj[c] = aj;
+    b.csx[c] = spring.x(), b.csy[c] = spring.y(), b.csz[c] = spring.z();
+
+    Expected& e = want[c];
+    Vec3 slip = v;
+    if (Rotation) slip += (ai * wi + aj * wj).cross(n);
+    Vec3 xi = spring;
+    Vec3 ft = contact.tangential_force(n, h, slip, dt, xi);
+    e.stick = !contact.sliding(h, xi);
+    e.spring = spring;
+    e.slip0 = Vec3::Zero();
+    if (e.stick) ft = contact.midpoint_force(n, trapezoidal ? Vec3::Zero() : slip, dt, e.spring, e.slip0);
+    else e.spring = xi;
+    e.force = contact.normal_force(n, h);
+    e.force += ft;
+    e.ti = ai * n.cross(ft);
+    e.tj = aj * n.cross(ft);
+    e.frac = -h / std::min(ai, aj);
+    sticking += e.stick;
+  }
+  midpoint_contact_columns<Rotation>(b, nc, contact, dt, trapezoidal);
+  INFO("trapezoidal " << trapezoidal << ", rotation " << Rotation << ", sticking " << sticking << " of " << nc);
+  CHECK(sticking > nc / 8);
+  CHECK(sticking < nc - nc / 8);
+  for (int c = 0; c < nc; ++c) {
+    const Expected& e = want[c];
+    INFO("contact " << c << (e.stick ? " (sticking)" : " (sliding)"));
+    CHECK((b.cstick[c] != 0.0) == e.stick);
+    CHECK(same_bits(Vec3(b.cfx[c], b.cfy[c], b.cfz[c]), e.force));
+    CHECK(same_bits(Vec3(b.csx[c], b.csy[c], b.csz[c]), e.spring));
+    CHECK(same_bits(b.cfrac[c], e.frac));
+    if (e.stick) CHECK(same_bits(Vec3(b.cs0x[c], b.cs0y[c], b.cs0z[c]), e.slip0));
+    if (Rotation) {
+      CHECK(same_bits(Vec3(b.ctix[c], b.ctiy[c], b.ctiz[c]), e.ti));
+      CHECK(same_bits(Vec3(b.ctjx[c], b.ctjy[c], b.ctjz[c]), e.tj));
+    }
+  }
+}
+
+}  // namespace
+
+// The implicit integrators' contact pass is vectorised across contacts; the trajectories stay
+// those of the per-contact rule only if every contact's force, torques and spring are the same to
+// the bit, sticking and sliding, under the midpoint and the trapezoidal rule.
+TEST_CASE("the vectorised midpoint contact pass gives the per-contact rule's bits", "[engine][contact]") {
+  for (std::uint64_t seed : {1u, 2u, 3u}) {
+    for (bool trapezoidal : {false, true}) {
+      check_midpoint_columns<true>(trapezoidal, seed);
+      check_midpoint_columns<false>(trapezoidal, seed);
+    }
   }
 }
