@@ -133,7 +133,6 @@ void block_lubrication(PairBlock& b, int n) {
                                     b.tjz.data()});
 }
 
-
 }  // namespace
 
 template <bool Rotation>
@@ -191,9 +190,6 @@ void midpoint_contact_columns(detail::PairBlock& b, int nc, const Contact& conta
 }
 template void midpoint_contact_columns<true>(detail::PairBlock&, int, const Contact&, double, bool);
 template void midpoint_contact_columns<false>(detail::PairBlock&, int, const Contact&, double, bool);
-
-namespace {
-}  // namespace
 
 void ForceModel::compute(const State& s, const std::vector<Vec3>& u, const std::vector<Vec3>& w,
                          const ShearState& shear, NeighbourList& nl, double spring_dt, ForceMode mode,
@@ -365,9 +361,12 @@ void ForceModel::compute_impl(const State& s, const std::vector<Vec3>& u, const 
       }
     }
     if constexpr (Midpoint) {
-      // With the midpoint (or trapezoidal) rule for the sticking springs, whose per-contact chain
-      // of square roots, divisions and selects is long, vectorised across the contacts
-      // (contact_columns, the same bits): the contacts' columns gathered, computed, scattered.
+      static_assert(Friction, "the midpoint rule is for the tangential springs");
+      // A spring that the explicit advance would leave sliding slides (explicit, as with
+      // ForceMode::all); a sticking one takes the implicit midpoint rule (Contact::midpoint_force),
+      // of which this is the part known at the start of the step. Each contact's chain of square
+      // roots, divisions and selects is long, so the contacts go through midpoint_contact_columns
+      // (vectorised across them, the same bits): their columns gathered, computed, scattered.
       for (int c = 0; c < nc; ++c) {
         const int k = b.contact[c];
         const PairCoefficients& cf = table[b.coef[k]];
