@@ -430,40 +430,36 @@ void ForceModel::compute_impl(const State& s, const std::vector<Vec3>& u, const 
 
     // (6) Sums, in list order. Without lubrication only the contacts add (the same additions in
     // the same order, without a test on every pair).
+    auto visit = [&](int i) {   // pair k's first particle i takes over the running sums
+      if (i == cur) return;
+      if (cur >= 0) {
+        out.force[cur] = f_cur;
+        out.torque[cur] = t_cur;
+      }
+      cur = i;
+      f_cur = out.force[i];
+      t_cur = out.torque[i];
+    };
+    auto add_contact = [&](int c, int j, const Vec3& r) {
+      if constexpr (Friction && Rotation) {
+        t_cur += b.tci[c];
+        out.torque[j] += b.tcj[c];
+      }
+      const Vec3& Fc = b.fc[c];
+      f_cur += Fc;
+      out.force[j] -= Fc;
+      sc.noalias() += Fc * r.transpose();
+    };
     if (!apply_lub) {
       for (int c = 0; c < nc; ++c) {
         const int k = b.contact[c];
-        const int i = b.i[k], j = b.j[k];
-        if (i != cur) {
-          if (cur >= 0) {
-            out.force[cur] = f_cur;
-            out.torque[cur] = t_cur;
-          }
-          cur = i;
-          f_cur = out.force[i];
-          t_cur = out.torque[i];
-        }
-        if constexpr (Friction && Rotation) {
-          t_cur += b.tci[c];
-          out.torque[j] += b.tcj[c];
-        }
-        const Vec3& Fc = b.fc[c];
-        f_cur += Fc;
-        out.force[j] -= Fc;
-        sc.noalias() += Fc * Vec3(b.rx[k], b.ry[k], b.rz[k]).transpose();
+        visit(b.i[k]);
+        add_contact(c, b.j[k], Vec3(b.rx[k], b.ry[k], b.rz[k]));
       }
     } else {
       for (int k = 0, c = 0; k < nq; ++k) {
-        const int i = b.i[k], j = b.j[k];
-        if (i != cur) {
-          if (cur >= 0) {
-            out.force[cur] = f_cur;
-            out.torque[cur] = t_cur;
-          }
-          cur = i;
-          f_cur = out.force[i];
-          t_cur = out.torque[i];
-        }
+        const int j = b.j[k];
+        visit(b.i[k]);
         const Vec3 r(b.rx[k], b.ry[k], b.rz[k]);
         const Vec3 Fi(b.fx[k], b.fy[k], b.fz[k]);
         f_cur += Fi;
@@ -473,17 +469,7 @@ void ForceModel::compute_impl(const State& s, const std::vector<Vec3>& u, const 
           out.torque[j] += Vec3(b.tjx[k], b.tjy[k], b.tjz[k]);
         }
         sl.noalias() += Fi * r.transpose();
-        if (c < nc && b.contact[c] == k) {
-          if constexpr (Friction && Rotation) {
-            t_cur += b.tci[c];
-            out.torque[j] += b.tcj[c];
-          }
-          const Vec3& Fc = b.fc[c];
-          f_cur += Fc;
-          out.force[j] -= Fc;
-          sc.noalias() += Fc * r.transpose();
-          ++c;
-        }
+        if (c < nc && b.contact[c] == k) add_contact(c++, j, r);
       }
     }
 
