@@ -123,6 +123,7 @@ class Implicit final : public Integrator {
     blocks_.assign(n, DiagonalSums{});
     const std::size_t npairs = record_.pairs_size;
     couplings_.resize(npairs);
+    contact_pairs_.clear();
     for (int i = 0; i < n; ++i) {
       const double a = s.radius[i];
       const double m = 4.0 / 3.0 * defaults::pi * a * a * a * ctx.density;
@@ -141,6 +142,7 @@ class Implicit final : public Integrator {
       const ResistancePair& p = record_.pairs[m];
       const Resistance lub = Lubrication::resistance_at(*mid_.coef[m], mid_.xi[m], mid_.lg[m]);
       mid_.res.set(m, lub);
+      if (p.spring >= 0) contact_pairs_.push_back(static_cast<int>(m));
       const Resistance total = p.spring >= 0 ? lub + record_.springs[p.spring].stiffness : lub;
       couplings_.set(m, p.i, p.j, total);
       const double nrm[3] = {mid_.nx[m], mid_.ny[m], mid_.nz[m]};
@@ -238,6 +240,41 @@ class Implicit final : public Integrator {
     alignas(64) Lane<double> vx, vy, vz, wix, wiy, wiz, wjx, wjy, wjz;
     alignas(64) Lane<double> fx, fy, fz, tix, tiy, tiz, tjx, tjy, tjz;
   };
+  // The sum over a pass's pairs of F r^T (F the force on i, r = r_j - r_i at x^n): the stress of
+  // the pass's velocities. Eight lanes, pair m in lane m mod 8, each summed in pair order, and the
+  // lanes added in a fixed order: the same bits on every instruction set.
+  struct StressLanes {
+    static constexpr int lanes = 8;
+    static_assert(op_block % lanes == 0, "blocks start at a lane boundary");
+    alignas(64) double s[9][lanes] = {};
+    void add(const OperatorBlock& b, const double* rx, const double* ry, const double* rz, int nb) {
+      alignas(64) double acc[9][lanes];
+      for (int c = 0; c < 9; ++c)
+        for (int l = 0; l < lanes; ++l) acc[c][l] = s[c][l];
+      const double* f[3] = {b.fx.data(), b.fy.data(), b.fz.data()};
+      const double* r[3] = {rx, ry, rz};
+      const int full = nb - nb % lanes;
+      for (int k = 0; k < full; k += lanes)
+        for (int a = 0; a < 3; ++a)
+          for (int c = 0; c < 3; ++c)
+            for (int l = 0; l < lanes; ++l) acc[3 * a + c][l] += f[a][k + l] * r[c][k + l];
+      for (int k = full; k < nb; ++k)
+        for (int a = 0; a < 3; ++a)
+          for (int c = 0; c < 3; ++c) acc[3 * a + c][k - full] += f[a][k] * r[c][k];
+      for (int c = 0; c < 9; ++c)
+        for (int l = 0; l < lanes; ++l) s[c][l] = acc[c][l];
+    }
+    // The sum, and the lanes cleared for the next pass.
+    Mat3 take() {
+      Mat3 out;
+      for (int c = 0; c < 9; ++c) {
+        const double* v = s[c];
+        out(c / 3, c % 3) = ((v[0] + v[1]) + (v[2] + v[3])) + ((v[4] + v[5]) + (v[6] + v[7]));
+        for (int l = 0; l < lanes; ++l) s[c][l] = 0.0;
+      }
+      return out;
+    }
+  };
 
   // The configuration the step's resistances act on: each recorded pair at its mid-step
   // separation, the separation at x^n plus half the step's affine increment of it and half the
@@ -245,10 +282,12 @@ class Implicit final : public Integrator {
   // velocities). Gap, normal and lubrication resistances follow from it, as in ForceModel.
   struct MidStep {
     std::vector<double> x, y, z, d2, sum, two_over_sum, nx, ny, nz, h, xi, lg;
+    std::vector<double> rx, ry, rz;   // the separation at x^n, which the stress takes
+
     std::vector<const PairCoefficients*> coef;
     ResistanceColumns res;   // of the lubrication
     void resize(std::size_t n) {
-      for (auto* v : {&x, &y, &z, &d2, &sum, &two_over_sum, &nx, &ny, &nz, &h, &xi, &lg})
+      for (auto* v : {&x, &y, &z, &d2, &sum, &two_over_sum, &nx, &ny, &nz, &h, &xi, &lg, &rx, &ry, &rz})
         if (v->size() < n) v->resize(n);
       if (coef.size() < n) coef.resize(n);
       res.resize(n);
@@ -268,6 +307,9 @@ class Implicit final : public Integrator {
       mid_.x[m] = x;
       mid_.y[m] = y;
       mid_.z[m] = z;
+      mid_.rx[m] = p.r.x();
+      mid_.ry[m] = p.r.y();
+      mid_.rz[m] = p.r.z();
       mid_.d2[m] = (x * x + y * y) + z * z;
       const PairCoefficients& c = ctx.forces.coefficients(p.i, p.j);
       mid_.coef[m] = &c;
@@ -312,8 +354,9 @@ class Implicit final : public Integrator {
   // lubrication_columns over the step's pairs in blocks of op_block, with resistances rc and the
   // mid-step normals: gather(b, k, m) fills row k of the block's velocity and spin columns for pair
   // m, use(b, k, m) then takes its force and torques, in pair order.
+  // With stress, the pass also sums its pairs' F r^T (StressLanes).
   template <bool Rotation, class Gather, class Use>
-  void over_blocks(const ResistanceColumns& rc, Gather&& gather, Use&& use) const {
+  void over_blocks(const ResistanceColumns& rc, Gather&& gather, Use&& use, StressLanes* stress = nullptr) const {
     OperatorBlock& b = op_;
     const std::size_t np = couplings_.size;
     for (std::size_t m0 = 0; m0 < np; m0 += op_block) {
@@ -325,12 +368,13 @@ class Implicit final : public Integrator {
                b.vx.data(), b.vy.data(), b.vz.data(), b.wix.data(), b.wiy.data(), b.wiz.data(), b.wjx.data(),
                b.wjy.data(), b.wjz.data(), b.fx.data(), b.fy.data(), b.fz.data(), b.tix.data(), b.tiy.data(),
                b.tiz.data(), b.tjx.data(), b.tjy.data(), b.tjz.data()});
+      if (stress) stress->add(b, mid_.rx.data() + m0, mid_.ry.data() + m0, mid_.rz.data() + m0, nb);
       for (int k = 0; k < nb; ++k) use(static_cast<const OperatorBlock&>(b), k, m0 + k);
     }
   }
 
   // The force of the imposed relative motion of each pair (-g r_z in the plane, and the fluid
-  // spin) on its total resistance, into the right-hand side.
+  // spin) on its total resistance, into the right-hand side; its stress starts pair_stress_.
   template <bool Rotation>
   void add_imposed(const ShearState& sh1, const Vec3& w_inf) {
     double* bp = b_.data();
@@ -354,12 +398,16 @@ class Implicit final : public Integrator {
             for (int a = 0; a < 3; ++a) bi[3 + a] += ti[a];
             for (int a = 0; a < 3; ++a) bj[3 + a] += tj[a];
           }
-        });
+        },
+        &lanes_);
+    pair_stress_ = lanes_.take();
   }
 
-  // The lubrication stress of the new velocities on the configuration they were solved on; the
-  // contact stress gains the springs' implicit increment, and the tangential springs advance with
-  // the new contact-point slip.
+  // The stresses of the new velocities on the configuration they were solved on, and the
+  // tangential springs' advance with the new contact-point slip. The pairs' stress on the total
+  // resistance is linear in the velocities, so the passes that solved for them summed it
+  // (pair_stress_: the imposed motion's, the warm start's and alpha times each search direction's);
+  // the springs' implicit increment, from the contacts alone, moves from it to the contact stress.
   template <bool Rotation>
   void stress_and_springs(StepContext& ctx, const ShearState& sh1, const Vec3& w_inf, Mat3& sl, Mat3& sc) {
     const State& s = ctx.state;
@@ -368,47 +416,33 @@ class Implicit final : public Integrator {
     auto& springs = ctx.neighbours.springs();
     const bool friction = ctx.forces.friction();
     const double* u = guess_.data();
-    over_blocks<Rotation>(
-        mid_.res,
-        [&](OperatorBlock& b, int k, std::size_t m) {
-          const ResistancePair& p = record_.pairs[m];
-          const double* ui = u + 6 * p.i;
-          const double* uj = u + 6 * p.j;
-          const double rz = p.r.z();
-          b.vx[k] = (ui[0] - uj[0]) + -sh1.rate[0] * rz;
-          b.vy[k] = (ui[1] - uj[1]) + -sh1.rate[1] * rz;
-          b.vz[k] = (ui[2] - uj[2]) + 0.0;
-          if constexpr (Rotation) {
-            b.wix[k] = ui[3] + w_inf.x(), b.wiy[k] = ui[4] + w_inf.y(), b.wiz[k] = ui[5] + w_inf.z();
-            b.wjx[k] = uj[3] + w_inf.x(), b.wjy[k] = uj[4] + w_inf.y(), b.wjz[k] = uj[5] + w_inf.z();
-          }
-        },
-        [&](const OperatorBlock& b, int k, std::size_t m) {
-          const ResistancePair& p = record_.pairs[m];
-          const Vec3 Fl(b.fx[k], b.fy[k], b.fz[k]);
-          sl.noalias() += Fl * p.r.transpose();
-          if (p.contact < 0) return;
-          const Vec3 nrm(mid_.nx[m], mid_.ny[m], mid_.nz[m]);   // the mid-step normal
-          const Vec3 v(b.vx[k], b.vy[k], b.vz[k]);
-          const Vec3 wi = Rotation ? Vec3(b.wix[k], b.wiy[k], b.wiz[k]) : Vec3::Zero();
-          const Vec3 wj = Rotation ? Vec3(b.wjx[k], b.wjy[k], b.wjz[k]) : Vec3::Zero();
-          Vec3 Fi, Ti, Tj;
-          const SpringRecord& spring = record_.springs[p.spring];
-          Lubrication::apply<Rotation>(spring.stiffness, nrm, v, wi, wj, Fi, Ti, Tj);
-          sc.noalias() += Fi * p.r.transpose();
-          if (friction) {
-            const Vec3 slip = v + (s.radius[p.i] * wi + s.radius[p.j] * wj).cross(nrm);
-            if (inertialess_) contact.advance_trapezoidal(nrm, p.h, slip, dt, springs[p.contact]);
-            else contact.advance_midpoint(nrm, p.h, spring.slip0, slip, dt, springs[p.contact]);
-          }
-        });
+    for (const int m : contact_pairs_) {
+      const ResistancePair& p = record_.pairs[m];
+      const double* ui = u + 6 * p.i;
+      const double* uj = u + 6 * p.j;
+      const double rz = p.r.z();
+      const Vec3 v((ui[0] - uj[0]) + -sh1.rate[0] * rz, (ui[1] - uj[1]) + -sh1.rate[1] * rz, (ui[2] - uj[2]) + 0.0);
+      const Vec3 wi = Rotation ? Vec3(ui[3] + w_inf.x(), ui[4] + w_inf.y(), ui[5] + w_inf.z()) : Vec3::Zero();
+      const Vec3 wj = Rotation ? Vec3(uj[3] + w_inf.x(), uj[4] + w_inf.y(), uj[5] + w_inf.z()) : Vec3::Zero();
+      const Vec3 nrm(mid_.nx[m], mid_.ny[m], mid_.nz[m]);   // the mid-step normal
+      Vec3 Fi, Ti, Tj;
+      const SpringRecord& spring = record_.springs[p.spring];
+      Lubrication::apply<Rotation>(spring.stiffness, nrm, v, wi, wj, Fi, Ti, Tj);
+      sc.noalias() += Fi * p.r.transpose();
+      if (friction) {
+        const Vec3 slip = v + (s.radius[p.i] * wi + s.radius[p.j] * wj).cross(nrm);
+        if (inertialess_) contact.advance_trapezoidal(nrm, p.h, slip, dt, springs[p.contact]);
+        else contact.advance_midpoint(nrm, p.h, spring.slip0, slip, dt, springs[p.contact]);
+      }
+    }
+    sl = pair_stress_ - sc;
   }
 
   // y = A x, A = M/dt + drag + R (R x is minus the lubrication and spring force of velocities x):
   // the relative velocities and spins of the pairs gathered, and their forces and torques
   // scattered in pair order (the sums of a loop over the pairs, to the bit).
   template <bool Rotation>
-  void apply_operator(const Eigen::VectorXd& x, Eigen::VectorXd& y) const {
+  void apply_operator(const Eigen::VectorXd& x, Eigen::VectorXd& y, StressLanes* stress) const {
     const std::size_t n = self_.size();
     y.resize(x.size());
     const double* xp = x.data();
@@ -451,11 +485,12 @@ class Implicit final : public Integrator {
               yj[a] += f[a];
             }
           }
-        });
+        },
+        stress);
   }
-  void apply_operator(bool rot, const Eigen::VectorXd& x, Eigen::VectorXd& y) const {
-    if (rot) apply_operator<true>(x, y);
-    else apply_operator<false>(x, y);
+  void apply_operator(bool rot, const Eigen::VectorXd& x, Eigen::VectorXd& y, StressLanes* stress) const {
+    if (rot) apply_operator<true>(x, y, stress);
+    else apply_operator<false>(x, y, stress);
   }
 
   void precondition(const Eigen::VectorXd& r, Eigen::VectorXd& z) const {
@@ -481,7 +516,8 @@ class Implicit final : public Integrator {
   // Conjugate gradients from the warm start in guess_ (warm_start), which it leaves the solution.
   void solve(const StepContext& ctx) {
     Eigen::VectorXd& x = guess_;
-    apply_operator(ctx.forces.rotation(), x, ax_);
+    apply_operator(ctx.forces.rotation(), x, ax_, &lanes_);
+    pair_stress_ += lanes_.take();
     r_ = b_ - ax_;
     const double bnorm = std::max(norm(b_), 1e-300);
     precondition(r_, z_);
@@ -492,11 +528,13 @@ class Implicit final : public Integrator {
     // carrying the previous step's velocity (an exact block-diagonal system is solved by one).
     for (iterations_ = 0; iterations_ < max_iterations_; ++iterations_, ++total_iterations_) {
       if (iterations_ > 0 && norm(r_) <= tolerance_ * bnorm) return;
-      apply_operator(ctx.forces.rotation(), p_, ax_);
+      apply_operator(ctx.forces.rotation(), p_, ax_, &lanes_);
+      const Mat3 sp = lanes_.take();
       const double pap = dot(p_, ax_);
       if (!(pap > 0)) break;
       const double alpha = rz / pap;
       x.noalias() += alpha * p_;
+      pair_stress_ += alpha * sp;
       r_.noalias() -= alpha * ax_;
       precondition(r_, z_);
       const double rz_new = dot(r_, z_);
@@ -547,7 +585,10 @@ class Implicit final : public Integrator {
   // diagonal (mass/dt plus drag), per pair (Couplings) its particles and resistances.
   std::vector<std::array<double, 2>> self_;
   Couplings couplings_;
+  std::vector<int> contact_pairs_;   // the pairs with a spring record, in pair order
   mutable OperatorBlock op_;
+  StressLanes lanes_;
+  Mat3 pair_stress_ = Mat3::Zero();   // sum of F r^T of the new velocities on the total resistance
   Eigen::VectorXd guess_, previous_, extrapolated_, b_, r_, z_, p_, ax_;
   std::vector<Vec3> dx_;
   std::vector<int> kz_;

@@ -13,6 +13,7 @@
 #include "engine/neighbours.hpp"
 #include "engine/scene.hpp"
 #include "engine/state.hpp"
+#include "stepping.hpp"
 
 using namespace shearfarm;
 
@@ -328,4 +329,58 @@ TEST_CASE("objectivity: a rigidly rotating pair is resisted only at O(h) (Y^A d 
       CHECK(o.Fi.norm() <= 1.01 * hh / p.r().norm() * sF);
     }
   }
+}
+
+TEST_CASE("the implicit step's lubrication stress is its pairs' F r^T at the velocities it solved for",
+          "[engine][lubrication][implicit]") {
+  // The step sums its pairs' stress inside the solver's passes, by linearity (the imposed
+  // motion's, the warm start's and alpha times each search direction's), and moves the springs'
+  // implicit part to the contact stress. Recomputed here pair by pair from the new velocities on
+  // the step's mid-step configuration (the warm start is zero: the spheres start on the affine
+  // flow, so each separation moves by half the step's affine increment). The chain has a contact
+  // (overlap 1e-3, with a sticking spring when mu > 0) and a pair at gap 0.03, so the solve takes
+  // several iterations and a dropped or mis-scaled direction errs by O(1). Round-off: the solve's
+  // total force on a pair cancels most of the imposed one along its normal (X^A(h_in) ~ 1e3 times
+  // Y^A), so about 1e3 * 1e-16 * a few terms; 1e-9 keeps a margin of 1e5 over it.
+  const Vec3 n1 = Vec3(0.3, -0.2, 0.9).normalized(), n2 = Vec3(-0.5, 0.4, 0.7).normalized();
+  const Vec3 p0 = Vec3::Constant(20.0);
+  const Vec3 p1 = p0 + (1.0 + 1.4 - 1e-3) * n1;
+  const Vec3 p2 = p1 + (1.4 + 1.0 + 0.03) * n2;
+  for (IntegratorKind kind : {IntegratorKind::implicit, IntegratorKind::inertialess})
+    for (double mu : {0.0, 0.5}) {
+      Scene sc;
+      sc.mu = mu;
+      sc.integrator = kind;
+      State s = state_at_rest(40.0, {p0, p1, p2}, {1.0, 1.4, 1.0});
+      const double dt = default_time_step(sc);
+      const ShearProtocol protocol(sc, true);
+      const ShearState start = protocol.at(0.0, dt, 0.0);
+      for (int i = 0; i < 3; ++i) {
+        s.vel[i] = ForceModel::flow_velocity(start, s.pos[i].z(), s.box.L);
+        s.spin[i] = ForceModel::flow_spin(start);
+      }
+      std::vector<Vec3> r;
+      for (int i = 0; i < 2; ++i) r.push_back(s.pos[i + 1] - s.pos[i]);
+      Stepper run(sc, s, kind, dt, true);
+      const ShearState sh0 = run.protocol.at(0.0), sh1 = run.protocol.at(dt, dt, 0.0);
+      const StepStress st = run.integrator->step(run.ctx);
+      const Lubrication lub{sc.h_in, sc.h_out};
+      Mat3 expected = Mat3::Zero();
+      for (int i = 0; i < 2; ++i) {
+        const int j = i + 1;
+        const Vec3 mid = r[i] + 0.5 * r[i].z() * Vec3(sh1.strain[0] - sh0.strain[0], sh1.strain[1] - sh0.strain[1], 0.0);
+        const double ai = s.radius[i], aj = s.radius[j];
+        const Resistance res = lub.resistance(PairCoefficients::make(ai, aj), mid.norm() - ai - aj);
+        auto non_affine = [&](int k) { return Vec3(s.vel[k] - ForceModel::flow_velocity(sh1, s.pos[k].z(), s.box.L)); };
+        const Vec3 v = non_affine(i) - non_affine(j) - r[i].z() * Vec3(sh1.rate[0], sh1.rate[1], 0.0);
+        Vec3 Fi, Ti, Tj;
+        Lubrication::apply<true>(res, mid.normalized(), v, s.spin[i], s.spin[j], Fi, Ti, Tj);
+        expected += Fi * r[i].transpose();
+      }
+      expected /= s.box.volume();
+      INFO(to_string(kind) << ", mu " << mu << ": solver iterations " << run.integrator->solver_iterations());
+      CHECK(run.integrator->solver_iterations() >= 2);
+      CHECK((st.lubrication - expected).norm() <= 1e-9 * expected.norm());
+      CHECK(expected.norm() > 0);
+    }
 }
