@@ -68,7 +68,8 @@ double default_time_step(const Scene& s) {
   //   0.9 t_lub Z is 2% low; at 0.45 t_lub (the default, 2e-4 = 2e-6 strain, the paper's step)
   //   results equal those at dt/2.
   // - implicit: in units of X^A(h_in)/kn (0.47, the relaxation time of a contact spring against
-  //   the lubrication floor), dt = 0.04 X^A(h_in)/kn (0.0189 = 1.9e-4 strain, 94 explicit steps).
+  //   the lubrication floor), dt = 0.04 X^A(h_in)/kn (0.0189 = 1.9e-4 strain, 94 explicit steps)
+  //   with friction (twice that without: below).
   //   Over 0.4 strain from one state (phi 0.40-0.55, gamma0 0.05) it keeps eta* within 0.06%, Z
   //   within 0.3% and N2 within 0.2% of the explicit reference, and twice that still within
   //   0.12%, 0.5% and 0.4%; but in the sheared steady states at gamma0 = 1 (phi 0.55, mu 0.5,
@@ -90,7 +91,12 @@ double default_time_step(const Scene& s) {
       return std::min(0.45 * t_lub, 0.05 * t_contact);
     }
     case IntegratorKind::implicit:
-      return 0.04 * xa_max / s.kn;
+      // Without friction there is no tangential spring, whose lightly damped inertial contact
+      // mode (omega dt = 1.3 at 0.04) sets the step with friction, and twice the step holds: at
+      // phi 0.55 (`shearfarm converge`, mu 0) its steady-state averages are within 1.2 standard
+      // errors of the explicit reference at gamma0 1, where the contact network is dense, and
+      // within 0.4 at gamma0 0.1, as close as the step with friction's (docs/time-step.md).
+      return (s.mu > 0 ? 0.04 : 0.08) * xa_max / s.kn;
     case IntegratorKind::inertialess:
       return 0.03 * xa_max / s.kn;
   }

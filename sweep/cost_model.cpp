@@ -7,7 +7,7 @@ namespace shearfarm {
 namespace {
 
 // Relative cost of a step per integrator (implicit ones solve a linear system every step),
-// against the explicit 53 us/step at phi 0.5, mu 0.5, N = 500 (x86-64-v4 build): the
+// against the explicit 53 us/step at phi 0.5, mu 0.5, N = 500 (x86-64-v4 build), at the steps with friction: the
 // paper-length run (OS gamma0 1, phi 0.5, mu 0.5, a sheared steady state) took 237 us per
 // implicit step, 4.5 times (the factor stays 4.4: the run took 1.02 of its estimate; with the
 // x86-64-v3 build 250 against 57, 4.4; bench_step, settled random packings, same run: 3.2-4.7
@@ -22,6 +22,19 @@ double density_factor(const Scene& s) {
   return crowding * (s.mu > 0 ? 1.2 : 1.0);
 }
 
+// The implicit schemes' solve takes more iterations per step at a longer step: the frictionless
+// default (twice the step with friction) gave 1.3-1.5 times the strain rate of the step with
+// friction in the work-precision study (phi 0.55, mu 0, OS and RS, gamma0 0.1 and 1), a step
+// 1.3-1.5 times as costly; sqrt(dt / dt_with_friction) is 1.41 there, and 1 at the steps the
+// factors above were measured at.
+double solve_factor(const Scene& s) {
+  if (s.integrator == IntegratorKind::explicit_verlet) return 1.0;
+  Scene frictional = s;
+  frictional.mu = 0.5;
+  frictional.dt.reset();
+  return std::sqrt(s.time_step() / default_time_step(frictional));
+}
+
 }  // namespace
 
 double CostModel::seconds(const Scene& s, double strain) const {
@@ -29,7 +42,7 @@ double CostModel::seconds(const Scene& s, double strain) const {
   const double accumulation = s.protocol == Protocol::oscillatory ? 2.0 / defaults::pi : 1.0;
   const double steps = strain / (accumulation * s.shear_rate * s.time_step());
   return 1e-6 * us_per_particle_step * s.particles * steps * density_factor(s) *
-         integrator_factor[static_cast<int>(s.integrator)];
+         integrator_factor[static_cast<int>(s.integrator)] * solve_factor(s);
 }
 
 double CostModel::expected_strain(const Scene& s) const {

@@ -32,8 +32,10 @@ std::vector<StabilityCase> stability_cases(bool full) {
   { auto c = base("St = 1 (explicit)", IntegratorKind::explicit_verlet); c.scene.stokes = 1.0; v.push_back(c); }
   { auto c = base("St = 0 (inertialess)", IntegratorKind::inertialess); c.scene.stokes = 0.0; v.push_back(c); }
   {
-    // The largest default dt is the implicit one: the explicit scheme must refuse it cleanly.
+    // The largest default dt is the implicit one without friction: the explicit scheme must
+    // refuse it cleanly, and the implicit ones take it with friction too.
     Scene implicit_scene = base("x").scene;
+    implicit_scene.mu = 0.0;
     const double dt = default_time_step(implicit_scene);
     for (IntegratorKind k : {IntegratorKind::explicit_verlet, IntegratorKind::implicit, IntegratorKind::inertialess}) {
       auto c = base("largest default dt, " + to_string(k), k);
