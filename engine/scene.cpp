@@ -75,12 +75,12 @@ double default_time_step(const Scene& s) {
   //   0.12%, 0.5% and 0.4%; but in the sheared steady states at gamma0 = 1 (phi 0.55, mu 0.5,
   //   `shearfarm converge`, Z above 2.5) twice that loses 4-6% of eta* (3 standard errors in
   //   rotary shear), while this default stays within 1.2 standard errors.
-  // - inertialess: 0.03 X^A(h_in)/kn (0.0141). From one dense sheared state (N 200, phi 0.55,
-  //   mu 0.5, Z 3.4, 1 strain of steady shear) eta* is 173.8, 173.9, 174.9 and 171.0 at 0.0047,
-  //   0.0094, 0.0141 and 0.0189 (1-2% is the noise of decorrelated trajectories; explicit at St
-  //   0.0025: 175.9), and 167.9 at 0.0283, where the solver needs 35 iterations per step instead
-  //   of 13. At OS gamma0 0.1 (`shearfarm converge`) half, once and twice the default agree to 2e-5
-  //   in eta*. docs/time-step.md.
+  // - inertialess: 0.03 X^A(h_in)/kn (0.0141) with friction (twice that without: below). From
+  //   one dense sheared state (N 200, phi 0.55, mu 0.5, Z 3.4, 1 strain of steady shear) eta* is
+  //   173.8, 173.9, 174.9 and 171.0 at 0.0047, 0.0094, 0.0141 and 0.0189 (1-2% is the noise of
+  //   decorrelated trajectories; explicit at St 0.0025: 175.9), and 167.9 at 0.0283, where the
+  //   solver needs 35 iterations per step instead of 13. At OS gamma0 0.1 (`shearfarm converge`)
+  //   half, once and twice the default agree to 2e-5 in eta*. docs/time-step.md.
   const double rho = s.density();
   const double m_small = 4.0 / 3.0 * defaults::pi * rho;
   const double xa_max = 6.0 * defaults::pi * 0.25 / s.h_in;   // equal unit spheres, 1/xi term
@@ -98,7 +98,10 @@ double default_time_step(const Scene& s) {
       // within 0.4 at gamma0 0.1, as close as the step with friction's (docs/time-step.md).
       return (s.mu > 0 ? 0.04 : 0.08) * xa_max / s.kn;
     case IntegratorKind::inertialess:
-      return 0.03 * xa_max / s.kn;
+      // Without friction twice the step, as in the implicit scheme: at phi 0.55, mu 0 its
+      // steady-state averages move by less than their errors from 0.0141 to 0.0283 (OS and RS,
+      // gamma0 0.1 and 1), at 1.5-1.9 times the strain rate (docs/time-step.md).
+      return (s.mu > 0 ? 0.03 : 0.06) * xa_max / s.kn;
   }
   return 1e-4;
 }
