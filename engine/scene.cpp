@@ -93,14 +93,16 @@ double default_time_step(const Scene& s) {
     case IntegratorKind::implicit:
       // Without friction there is no tangential spring, whose lightly damped inertial contact
       // mode (omega dt = 1.3 at 0.04) sets the step with friction, and twice the step holds: at
-      // phi 0.55 (`shearfarm converge`, mu 0) its steady-state averages are within 1.2 standard
+      // phi 0.55 (`shearfarm converge`, mu 0) its steady-state averages are within 1.6 standard
       // errors of the explicit reference at gamma0 1, where the contact network is dense, and
-      // within 0.4 at gamma0 0.1, as close as the step with friction's (docs/time-step.md).
+      // within 0.4 at gamma0 0.1, as close as the step with friction's (1.7 and 0.5;
+      // docs/time-step.md).
       return (s.mu > 0 ? 0.04 : 0.08) * xa_max / s.kn;
     case IntegratorKind::inertialess:
       // Without friction twice the step, as in the implicit scheme: at phi 0.55, mu 0 its
-      // steady-state averages move by less than their errors from 0.0141 to 0.0283 (OS and RS,
-      // gamma0 0.1 and 1), at 1.5-1.9 times the strain rate (docs/time-step.md).
+      // steady-state averages move by at most 1.07 combined standard errors from 0.0141 to 0.0283
+      // (OS and RS, gamma0 0.1 and 1) and stay as close to the explicit references, at 1.5-1.9
+      // times the strain rate (docs/time-step.md).
       return (s.mu > 0 ? 0.03 : 0.06) * xa_max / s.kn;
   }
   return 1e-4;

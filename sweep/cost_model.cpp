@@ -8,8 +8,8 @@ namespace {
 
 // Relative cost of a step per integrator (implicit ones solve a linear system every step),
 // against the explicit 53 us/step at phi 0.5, mu 0.5, N = 500 (x86-64-v4 build), at the steps
-// with friction: the paper-length run (OS gamma0 1, phi 0.5, mu 0.5, a sheared steady state) took 237 us per
-// implicit step, 4.5 times (the factor stays 4.4: the run took 1.02 of its estimate; with the
+// with friction: the paper-length run (OS gamma0 1, phi 0.5, mu 0.5, a sheared steady state)
+// took 237 us per implicit step, 4.5 times (the factor stays 4.4: the run took 1.02 of its estimate; with the
 // x86-64-v3 build 250 against 57, 4.4; bench_step, settled random packings, same run: 3.2-4.7
 // over phi 0.40-0.55, mu 0-0.5); inertialess 5.0-6.9 (the same benchmark, trapezoidal springs;
 // 5.3-6.4 without friction, 5.0-6.9 with).
