@@ -66,13 +66,6 @@ bool spd_inverse3(const double* a, double* inv) {
   return true;
 }
 
-// y = A x for a symmetric 3x3 A as (xx, yy, zz, xy, xz, yz).
-inline void sym3_apply(const double* a, const double* x, double* y) {
-  y[0] = (a[0] * x[0] + a[3] * x[1]) + a[4] * x[2];
-  y[1] = (a[3] * x[0] + a[1] * x[1]) + a[5] * x[2];
-  y[2] = (a[4] * x[0] + a[5] * x[1]) + a[2] * x[2];
-}
-
 class Implicit final : public Integrator {
  public:
   explicit Implicit(bool inertialess) : inertialess_(inertialess) {}
@@ -141,22 +134,29 @@ class Implicit final : public Integrator {
     for (std::size_t m = 0; m < npairs; ++m) {
       const ResistancePair& p = record_.pairs[m];
       const Resistance lub = Lubrication::resistance_at(*mid_.coef[m], mid_.xi[m], mid_.lg[m]);
-      mid_.res.set(m, lub);
       if (p.spring >= 0) contact_pairs_.push_back(static_cast<int>(m));
       const Resistance total = p.spring >= 0 ? lub + record_.springs[p.spring].stiffness : lub;
       couplings_.set(m, p.i, p.j, total);
       const double nrm[3] = {mid_.nx[m], mid_.ny[m], mid_.nz[m]};
       add_diagonal(p.i, p.j, nrm, total);
     }
-    if (rot) add_imposed<true>(sh1, w_inf);
-    else add_imposed<false>(sh1, w_inf);
+    if (rot) imposed_and_start<true>(sh1, w_inf, guess_, ax_);
+    else imposed_and_start<false>(sh1, w_inf, guess_, ax_);
     // Invert the translational and rotational diagonal blocks once per step.
-    inv_.resize(n);
-    for (int i = 0; i < n; ++i)
-      if (!blocks_[i].invert(self_[i][0], self_[i][1], rot, inv_[i]))
+    const std::size_t triples = 2 * static_cast<std::size_t>(n);
+    inv_.resize(6 * triples);
+    for (int i = 0; i < n; ++i) {
+      std::array<double, 12> inv;
+      const bool ok = blocks_[i].invert(self_[i][0], self_[i][1], rot, inv);
+      for (int c = 0; c < 6; ++c) {
+        inv_[c * triples + 2 * i] = inv[c];
+        inv_[c * triples + 2 * i + 1] = inv[6 + c];
+      }
+      if (!ok)
         throw InstabilityError("implicit solver: the diagonal block of particle " + std::to_string(i) +
                                " is not positive definite at step " + std::to_string(ctx.step) + ", strain (" +
                                std::to_string(s.strain[0]) + ", " + std::to_string(s.strain[1]) + ")");
+    }
 
     solve(ctx);
 
@@ -211,7 +211,6 @@ class Implicit final : public Integrator {
       xa[m] = r.xa, ya[m] = r.ya, yb_ii[m] = r.yb_ii, yb_ji[m] = r.yb_ji;
       yc_ii[m] = r.yc_ii, yc_jj[m] = r.yc_jj, yc_ij[m] = r.yc_ij;
     }
-    Resistance get(std::size_t m) const { return {xa[m], ya[m], yb_ii[m], yb_ji[m], yc_ii[m], yc_jj[m], yc_ij[m]}; }
   };
   // The pairs as the operator sees them: the particles and the total resistance (lubrication plus
   // the springs' implicit part); the mid-step normals are those of MidStep.
@@ -285,12 +284,10 @@ class Implicit final : public Integrator {
     std::vector<double> rx, ry, rz;   // the separation at x^n, which the stress takes
 
     std::vector<const PairCoefficients*> coef;
-    ResistanceColumns res;   // of the lubrication
     void resize(std::size_t n) {
       for (auto* v : {&x, &y, &z, &d2, &sum, &two_over_sum, &nx, &ny, &nz, &h, &xi, &lg, &rx, &ry, &rz})
         if (v->size() < n) v->resize(n);
       if (coef.size() < n) coef.resize(n);
-      res.resize(n);
     }
   };
   void mid_step_geometry(const StepContext& ctx, double gx, double gy, std::size_t npairs) {
@@ -352,55 +349,112 @@ class Implicit final : public Integrator {
   }
 
   // lubrication_columns over the step's pairs in blocks of op_block, with resistances rc and the
-  // mid-step normals: gather(b, k, m) fills row k of the block's velocity and spin columns for pair
-  // m, use(b, k, m) then takes its force and torques, in pair order.
-  // With stress, the pass also sums its pairs' F r^T (StressLanes).
-  template <bool Rotation, class Gather, class Use>
-  void over_blocks(const ResistanceColumns& rc, Gather&& gather, Use&& use, StressLanes* stress = nullptr) const {
-    OperatorBlock& b = op_;
+  // mid-step normals, for Sets sets of velocities at once (the pairs' indices and resistances read
+  // once for all of them): gather(bs, k, m) fills row k of each set's velocity and spin columns for
+  // pair m, use(bs, k, m) then takes their forces and torques, in pair order. With stress[s], the
+  // pass also sums set s's F r^T (StressLanes).
+  using Blocks = std::array<OperatorBlock, 2>;
+  template <bool Rotation, int Sets, class Gather, class Use>
+  void over_blocks(const ResistanceColumns& rc, Gather&& gather, Use&& use,
+                   const std::array<StressLanes*, Sets>& stress) const {
+    static_assert(Sets >= 1 && Sets <= 2, "at most two sets of velocities per pass");
+    Blocks& bs = op_;
     const std::size_t np = couplings_.size;
     for (std::size_t m0 = 0; m0 < np; m0 += op_block) {
       const int nb = static_cast<int>(std::min<std::size_t>(op_block, np - m0));
-      for (int k = 0; k < nb; ++k) gather(b, k, m0 + k);
-      lubrication_columns<Rotation>(
-          nb, {rc.xa.data() + m0, rc.ya.data() + m0, rc.yb_ii.data() + m0, rc.yb_ji.data() + m0, rc.yc_ii.data() + m0,
-               rc.yc_jj.data() + m0, rc.yc_ij.data() + m0, mid_.nx.data() + m0, mid_.ny.data() + m0, mid_.nz.data() + m0,
-               b.vx.data(), b.vy.data(), b.vz.data(), b.wix.data(), b.wiy.data(), b.wiz.data(), b.wjx.data(),
-               b.wjy.data(), b.wjz.data(), b.fx.data(), b.fy.data(), b.fz.data(), b.tix.data(), b.tiy.data(),
-               b.tiz.data(), b.tjx.data(), b.tjy.data(), b.tjz.data()});
-      if (stress) stress->add(b, mid_.rx.data() + m0, mid_.ry.data() + m0, mid_.rz.data() + m0, nb);
-      for (int k = 0; k < nb; ++k) use(static_cast<const OperatorBlock&>(b), k, m0 + k);
+      for (int k = 0; k < nb; ++k) gather(bs, k, m0 + k);
+      for (int set = 0; set < Sets; ++set) {
+        OperatorBlock& b = bs[set];
+        lubrication_columns<Rotation>(
+            nb, {rc.xa.data() + m0, rc.ya.data() + m0, rc.yb_ii.data() + m0, rc.yb_ji.data() + m0,
+                 rc.yc_ii.data() + m0, rc.yc_jj.data() + m0, rc.yc_ij.data() + m0, mid_.nx.data() + m0,
+                 mid_.ny.data() + m0, mid_.nz.data() + m0, b.vx.data(), b.vy.data(), b.vz.data(), b.wix.data(),
+                 b.wiy.data(), b.wiz.data(), b.wjx.data(), b.wjy.data(), b.wjz.data(), b.fx.data(), b.fy.data(),
+                 b.fz.data(), b.tix.data(), b.tiy.data(), b.tiz.data(), b.tjx.data(), b.tjy.data(), b.tjz.data()});
+        if (stress[set]) stress[set]->add(b, mid_.rx.data() + m0, mid_.ry.data() + m0, mid_.rz.data() + m0, nb);
+      }
+      for (int k = 0; k < nb; ++k) use(static_cast<const Blocks&>(bs), k, m0 + k);
     }
   }
 
-  // The force of the imposed relative motion of each pair (-g r_z in the plane, and the fluid
-  // spin) on its total resistance, into the right-hand side; its stress starts pair_stress_.
+  // Row k of a block: the relative velocity and the spins of pair m at the velocities xp.
   template <bool Rotation>
-  void add_imposed(const ShearState& sh1, const Vec3& w_inf) {
+  void gather_velocities(OperatorBlock& b, int k, std::size_t m, const double* xp) const {
+    const double* xi = xp + 6 * couplings_.i[m];
+    const double* xj = xp + 6 * couplings_.j[m];
+    b.vx[k] = xi[0] - xj[0];
+    b.vy[k] = xi[1] - xj[1];
+    b.vz[k] = xi[2] - xj[2];
+    if constexpr (Rotation) {
+      b.wix[k] = xi[3], b.wiy[k] = xi[4], b.wiz[k] = xi[5];
+      b.wjx[k] = xj[3], b.wjy[k] = xj[4], b.wjz[k] = xj[5];
+    }
+  }
+  // The same for the imposed relative motion: -g r_z in the plane, and the fluid spin.
+  template <bool Rotation>
+  void gather_imposed(OperatorBlock& b, int k, std::size_t m, const ShearState& sh1, const Vec3& w_inf) const {
+    const double rz = record_.pairs[m].r.z();
+    b.vx[k] = -sh1.rate[0] * rz, b.vy[k] = -sh1.rate[1] * rz, b.vz[k] = 0.0;
+    if constexpr (Rotation) {
+      b.wix[k] = b.wjx[k] = w_inf.x(), b.wiy[k] = b.wjy[k] = w_inf.y(), b.wiz[k] = b.wjz[k] = w_inf.z();
+    }
+  }
+  // Pair m's force and torques in row k of a block, added to yp (Sign +1: the force on i to i, its
+  // reaction to j) or subtracted (Sign -1: the operator, R x being minus the force).
+  template <bool Rotation, int Sign>
+  void scatter_forces(const OperatorBlock& b, int k, std::size_t m, double* yp) const {
+    double* yi = yp + 6 * couplings_.i[m];
+    double* yj = yp + 6 * couplings_.j[m];
+    const double f[3] = {b.fx[k], b.fy[k], b.fz[k]};
+    if constexpr (Rotation) {
+      const double ti[3] = {b.tix[k], b.tiy[k], b.tiz[k]}, tj[3] = {b.tjx[k], b.tjy[k], b.tjz[k]};
+      for (int a = 0; a < 3; ++a) {
+        if constexpr (Sign > 0) {
+          yi[a] += f[a];
+          yj[a] -= f[a];
+          yi[3 + a] += ti[a];
+          yj[3 + a] += tj[a];
+        } else {
+          yi[a] -= f[a];
+          yj[a] += f[a];
+          yi[3 + a] -= ti[a];
+          yj[3 + a] -= tj[a];
+        }
+      }
+    } else {
+      for (int a = 0; a < 3; ++a) {
+        if constexpr (Sign > 0) {
+          yi[a] += f[a];
+          yj[a] -= f[a];
+        } else {
+          yi[a] -= f[a];
+          yj[a] += f[a];
+        }
+      }
+    }
+  }
+
+  // One pass for the solve's start: the force of the imposed relative motion of each pair on its
+  // total resistance into the right-hand side (its stress starts pair_stress_), and y = A x at the
+  // warm start x (its stress added), with the pairs' data read once for both.
+  template <bool Rotation>
+  void imposed_and_start(const ShearState& sh1, const Vec3& w_inf, const Eigen::VectorXd& x, Eigen::VectorXd& y) {
     double* bp = b_.data();
-    over_blocks<Rotation>(
+    const double* xp = x.data();
+    double* yp = self_times(x, y);
+    over_blocks<Rotation, 2>(
         couplings_.total,
-        [&](OperatorBlock& b, int k, std::size_t m) {
-          const double rz = record_.pairs[m].r.z();
-          b.vx[k] = -sh1.rate[0] * rz, b.vy[k] = -sh1.rate[1] * rz, b.vz[k] = 0.0;
-          if constexpr (Rotation) {
-            b.wix[k] = b.wjx[k] = w_inf.x(), b.wiy[k] = b.wjy[k] = w_inf.y(), b.wiz[k] = b.wjz[k] = w_inf.z();
-          }
+        [&](Blocks& bs, int k, std::size_t m) {
+          gather_imposed<Rotation>(bs[0], k, m, sh1, w_inf);
+          gather_velocities<Rotation>(bs[1], k, m, xp);
         },
-        [&](const OperatorBlock& b, int k, std::size_t m) {
-          double* bi = bp + 6 * couplings_.i[m];
-          double* bj = bp + 6 * couplings_.j[m];
-          const double f[3] = {b.fx[k], b.fy[k], b.fz[k]};
-          for (int a = 0; a < 3; ++a) bi[a] += f[a];
-          for (int a = 0; a < 3; ++a) bj[a] -= f[a];
-          if constexpr (Rotation) {
-            const double ti[3] = {b.tix[k], b.tiy[k], b.tiz[k]}, tj[3] = {b.tjx[k], b.tjy[k], b.tjz[k]};
-            for (int a = 0; a < 3; ++a) bi[3 + a] += ti[a];
-            for (int a = 0; a < 3; ++a) bj[3 + a] += tj[a];
-          }
+        [&](const Blocks& bs, int k, std::size_t m) {
+          scatter_forces<Rotation, +1>(bs[0], k, m, bp);
+          scatter_forces<Rotation, -1>(bs[1], k, m, yp);
         },
-        &lanes_);
+        {&lanes_, &lanes_start_});
     pair_stress_ = lanes_.take();
+    pair_stress_ += lanes_start_.take();
   }
 
   // The stresses of the new velocities on the configuration they were solved on, and the
@@ -443,6 +497,14 @@ class Implicit final : public Integrator {
   // scattered in pair order (the sums of a loop over the pairs, to the bit).
   template <bool Rotation>
   void apply_operator(const Eigen::VectorXd& x, Eigen::VectorXd& y, StressLanes* stress) const {
+    const double* xp = x.data();
+    double* yp = self_times(x, y);
+    over_blocks<Rotation, 1>(
+        couplings_.total, [&](Blocks& bs, int k, std::size_t m) { gather_velocities<Rotation>(bs[0], k, m, xp); },
+        [&](const Blocks& bs, int k, std::size_t m) { scatter_forces<Rotation, -1>(bs[0], k, m, yp); }, {stress});
+  }
+  // y = (M/dt + drag) x, the operator's diagonal part; returns y's data.
+  double* self_times(const Eigen::VectorXd& x, Eigen::VectorXd& y) const {
     const std::size_t n = self_.size();
     y.resize(x.size());
     const double* xp = x.data();
@@ -452,54 +514,30 @@ class Implicit final : public Integrator {
       for (int k = 0; k < 3; ++k) yp[6 * i + k] = t * xp[6 * i + k];
       for (int k = 3; k < 6; ++k) yp[6 * i + k] = r * xp[6 * i + k];
     }
-    const int* ci = couplings_.i.data();
-    const int* cj = couplings_.j.data();
-    over_blocks<Rotation>(
-        couplings_.total,
-        [&](OperatorBlock& b, int k, std::size_t m) {
-          const double* xi = xp + 6 * ci[m];
-          const double* xj = xp + 6 * cj[m];
-          b.vx[k] = xi[0] - xj[0];
-          b.vy[k] = xi[1] - xj[1];
-          b.vz[k] = xi[2] - xj[2];
-          if constexpr (Rotation) {
-            b.wix[k] = xi[3], b.wiy[k] = xi[4], b.wiz[k] = xi[5];
-            b.wjx[k] = xj[3], b.wjy[k] = xj[4], b.wjz[k] = xj[5];
-          }
-        },
-        [&](const OperatorBlock& b, int k, std::size_t m) {
-          double* yi = yp + 6 * ci[m];
-          double* yj = yp + 6 * cj[m];
-          const double f[3] = {b.fx[k], b.fy[k], b.fz[k]};
-          if constexpr (Rotation) {
-            const double ti[3] = {b.tix[k], b.tiy[k], b.tiz[k]}, tj[3] = {b.tjx[k], b.tjy[k], b.tjz[k]};
-            for (int a = 0; a < 3; ++a) {
-              yi[a] -= f[a];
-              yj[a] += f[a];
-              yi[3 + a] -= ti[a];
-              yj[3 + a] -= tj[a];
-            }
-          } else {
-            for (int a = 0; a < 3; ++a) {
-              yi[a] -= f[a];
-              yj[a] += f[a];
-            }
-          }
-        },
-        stress);
+    return yp;
   }
   void apply_operator(bool rot, const Eigen::VectorXd& x, Eigen::VectorXd& y, StressLanes* stress) const {
     if (rot) apply_operator<true>(x, y, stress);
     else apply_operator<false>(x, y, stress);
   }
 
+  // z = D^-1 r: the translational and rotational inverse blocks (symmetric 3x3, xx, yy, zz, xy, xz,
+  // yz) on r's triples, triple t = 2i + 0 (translation) or 2i + 1 (rotation) of particle i, in a
+  // loop that vectorises across the triples (inv_: six columns of 2n).
   void precondition(const Eigen::VectorXd& r, Eigen::VectorXd& z) const {
     z.resize(r.size());
+    const int triples = static_cast<int>(2 * self_.size());
+    const std::size_t c = static_cast<std::size_t>(triples);
     const double* rp = r.data();
     double* zp = z.data();
-    for (std::size_t i = 0; i < self_.size(); ++i) {
-      sym3_apply(inv_[i].data(), rp + 6 * i, zp + 6 * i);
-      sym3_apply(inv_[i].data() + 6, rp + 6 * i + 3, zp + 6 * i + 3);
+    const double* a = inv_.data();
+#pragma GCC ivdep
+    for (int t = 0; t < triples; ++t) {
+      const double r0 = rp[3 * t], r1 = rp[3 * t + 1], r2 = rp[3 * t + 2];
+      const double xx = a[t], yy = a[c + t], zz = a[2 * c + t], xy = a[3 * c + t], xz = a[4 * c + t], yz = a[5 * c + t];
+      zp[3 * t] = (xx * r0 + xy * r1) + xz * r2;
+      zp[3 * t + 1] = (xy * r0 + yy * r1) + yz * r2;
+      zp[3 * t + 2] = (xz * r0 + yz * r1) + zz * r2;
     }
   }
 
@@ -515,9 +553,7 @@ class Implicit final : public Integrator {
 
   // Conjugate gradients from the warm start in guess_ (warm_start), which it leaves the solution.
   void solve(const StepContext& ctx) {
-    Eigen::VectorXd& x = guess_;
-    apply_operator(ctx.forces.rotation(), x, ax_, &lanes_);
-    pair_stress_ += lanes_.take();
+    Eigen::VectorXd& x = guess_;   // ax_ holds A x at the warm start (imposed_and_start)
     r_ = b_ - ax_;
     const double bnorm = std::max(norm(b_), 1e-300);
     precondition(r_, z_);
@@ -580,14 +616,14 @@ class Implicit final : public Integrator {
     }
   };
   std::vector<DiagonalSums> blocks_;
-  std::vector<std::array<double, 12>> inv_;
+  std::vector<double> inv_;   // the inverse blocks as six columns of 2n triples (precondition)
   // The operator's data, laid out for its loop: per particle the translational and rotational
   // diagonal (mass/dt plus drag), per pair (Couplings) its particles and resistances.
   std::vector<std::array<double, 2>> self_;
   Couplings couplings_;
   std::vector<int> contact_pairs_;   // the pairs with a spring record, in pair order
-  mutable OperatorBlock op_;
-  StressLanes lanes_;
+  mutable Blocks op_;
+  StressLanes lanes_, lanes_start_;
   Mat3 pair_stress_ = Mat3::Zero();   // sum of F r^T of the new velocities on the total resistance
   Eigen::VectorXd guess_, previous_, extrapolated_, b_, r_, z_, p_, ax_;
   std::vector<Vec3> dx_;
