@@ -52,20 +52,6 @@ Resistance operator+(const Resistance& a, const Resistance& b) {
   return {a.xa + b.xa, a.ya + b.ya, a.yb_ii + b.yb_ii, a.yb_ji + b.yb_ji, a.yc_ii + b.yc_ii, a.yc_jj + b.yc_jj, a.yc_ij + b.yc_ij};
 }
 
-// The inverse of a symmetric 3x3 matrix (xx, yy, zz, xy, xz, yz) by its cofactors, in the same
-// order; false unless it is positive definite (Sylvester: leading minors xx, xx yy - xy^2 and the
-// determinant positive).
-bool spd_inverse3(const double* a, double* inv) {
-  const double xx = a[0], yy = a[1], zz = a[2], xy = a[3], xz = a[4], yz = a[5];
-  const double c_xx = yy * zz - yz * yz, c_yy = xx * zz - xz * xz, c_zz = xx * yy - xy * xy;
-  const double c_xy = xz * yz - xy * zz, c_xz = xy * yz - yy * xz, c_yz = xy * xz - xx * yz;
-  const double det = (xx * c_xx + xy * c_xy) + xz * c_xz;
-  if (!(xx > 0 && c_zz > 0 && det > 0)) return false;
-  const double r = 1.0 / det;
-  inv[0] = c_xx * r, inv[1] = c_yy * r, inv[2] = c_zz * r, inv[3] = c_xy * r, inv[4] = c_xz * r, inv[5] = c_yz * r;
-  return true;
-}
-
 class Implicit final : public Integrator {
  public:
   explicit Implicit(bool inertialess) : inertialess_(inertialess) {}
@@ -143,20 +129,10 @@ class Implicit final : public Integrator {
     if (rot) imposed_and_start<true>(sh1, w_inf, guess_, ax_);
     else imposed_and_start<false>(sh1, w_inf, guess_, ax_);
     // Invert the translational and rotational diagonal blocks once per step.
-    const std::size_t triples = 2 * static_cast<std::size_t>(n);
-    inv_.resize(6 * triples);
-    for (int i = 0; i < n; ++i) {
-      std::array<double, 12> inv;
-      const bool ok = blocks_[i].invert(self_[i][0], self_[i][1], rot, inv);
-      for (int c = 0; c < 6; ++c) {
-        inv_[c * triples + 2 * i] = inv[c];
-        inv_[c * triples + 2 * i + 1] = inv[6 + c];
-      }
-      if (!ok)
-        throw InstabilityError("implicit solver: the diagonal block of particle " + std::to_string(i) +
-                               " is not positive definite at step " + std::to_string(ctx.step) + ", strain (" +
-                               std::to_string(s.strain[0]) + ", " + std::to_string(s.strain[1]) + ")");
-    }
+    if (const int i = invert_blocks(rot); i >= 0)
+      throw InstabilityError("implicit solver: the diagonal block of particle " + std::to_string(i) +
+                             " is not positive definite at step " + std::to_string(ctx.step) + ", strain (" +
+                             std::to_string(s.strain[0]) + ", " + std::to_string(s.strain[1]) + ")");
 
     solve(ctx);
 
@@ -599,24 +575,55 @@ class Implicit final : public Integrator {
   // out of the preconditioner). Symmetric parts as (xx, yy, zz, xy, xz, yz).
   struct DiagonalSums {
     double uu[6] = {}, ww[6] = {}, ya = 0, yc = 0;
-    // The inverses of the u-u and w-w blocks (translation, rotation: the diagonal mass/dt plus
-    // drag), as two symmetric 3x3 (xx, yy, zz, xy, xz, yz); false unless both are positive
-    // definite. Without rotation the w-w block is the placeholder rotation * I.
-    bool invert(double translation, double rotation, bool rot, std::array<double, 12>& out) const {
-      double t[6], w[6];
+    // The u-u and w-w blocks (translation, rotation: the diagonal mass/dt plus drag), as symmetric
+    // 3x3 (xx, yy, zz, xy, xz, yz) into triples t and t + 1 of six columns of `stride`. Without
+    // rotation the w-w block is the placeholder rotation * I.
+    void matrices(double translation, double rotation, bool rot, double* columns, std::size_t stride,
+                  std::size_t t) const {
       for (int k = 0; k < 6; ++k) {
-        t[k] = uu[k];
-        w[k] = rot ? -ww[k] : 0.0;
+        double u = uu[k], w = rot ? -ww[k] : 0.0;
+        if (k < 3) {
+          u += translation + ya;
+          w += rotation + (rot ? yc : 0.0);
+        }
+        columns[k * stride + t] = u;
+        columns[k * stride + t + 1] = w;
       }
-      for (int k = 0; k < 3; ++k) {
-        t[k] += translation + ya;
-        w[k] += rotation + (rot ? yc : 0.0);
-      }
-      return spd_inverse3(t, out.data()) && spd_inverse3(w, out.data() + 6);
     }
   };
+  // The diagonal blocks' inverses (inv_), by their cofactors, in a loop that vectorises across the
+  // triples (translation 2i, rotation 2i + 1). Returns the first particle whose block is not
+  // positive definite (Sylvester: the leading minors xx, xx yy - xy^2 and the determinant
+  // positive), or -1.
+  int invert_blocks(bool rot) {
+    const std::size_t n = self_.size(), triples = 2 * n;
+    block_columns_.resize(6 * triples);
+    inv_.resize(6 * triples);
+    definite_.resize(triples);
+    for (std::size_t i = 0; i < n; ++i)
+      blocks_[i].matrices(self_[i][0], self_[i][1], rot, block_columns_.data(), triples, 2 * i);
+    const double* a = block_columns_.data();
+    double* inv = inv_.data();
+    double* ok = definite_.data();
+    const std::size_t c = triples;
+#pragma GCC ivdep
+    for (std::size_t t = 0; t < triples; ++t) {
+      const double xx = a[t], yy = a[c + t], zz = a[2 * c + t], xy = a[3 * c + t], xz = a[4 * c + t], yz = a[5 * c + t];
+      const double c_xx = yy * zz - yz * yz, c_yy = xx * zz - xz * xz, c_zz = xx * yy - xy * xy;
+      const double c_xy = xz * yz - xy * zz, c_xz = xy * yz - yy * xz, c_yz = xy * xz - xx * yz;
+      const double det = (xx * c_xx + xy * c_xy) + xz * c_xz;
+      ok[t] = (xx > 0 && c_zz > 0 && det > 0) ? 1.0 : 0.0;
+      const double r = 1.0 / det;
+      inv[t] = c_xx * r, inv[c + t] = c_yy * r, inv[2 * c + t] = c_zz * r;
+      inv[3 * c + t] = c_xy * r, inv[4 * c + t] = c_xz * r, inv[5 * c + t] = c_yz * r;
+    }
+    for (std::size_t t = 0; t < triples; ++t)
+      if (ok[t] == 0.0) return static_cast<int>(t / 2);
+    return -1;
+  }
   std::vector<DiagonalSums> blocks_;
-  std::vector<double> inv_;   // the inverse blocks as six columns of 2n triples (precondition)
+  std::vector<double> block_columns_, inv_;   // the blocks and their inverses as six columns of 2n triples
+  std::vector<double> definite_;             // per triple: 1 if its block is positive definite
   // The operator's data, laid out for its loop: per particle the translational and rotational
   // diagonal (mass/dt plus drag), per pair (Couplings) its particles and resistances.
   std::vector<std::array<double, 2>> self_;
