@@ -38,6 +38,7 @@
 #include <array>
 #include <cmath>
 #include <string>
+#include <type_traits>
 
 #include <Eigen/Core>
 
@@ -206,13 +207,11 @@ class Implicit final : public Integrator {
       total.set(m, r);
     }
   };
-  // Scratch of the operator's blocks of pairs: relative velocities and spins gathered, the
-  // pair forces and torques to scatter.
+  // Scratch of the operator's blocks of pairs: the pair forces and torques to scatter.
   static constexpr int op_block = 128;
   struct OperatorBlock {
     template <class T>
     using Lane = std::array<T, op_block>;
-    alignas(64) Lane<double> vx, vy, vz, wix, wiy, wiz, wjx, wjy, wjz;
     alignas(64) Lane<double> fx, fy, fz, tix, tiy, tiz, tjx, tjy, tjz;
   };
   // The sum over a pass's pairs of F r^T (F the force on i, r = r_j - r_i at x^n): the stress of
@@ -324,56 +323,71 @@ class Implicit final : public Integrator {
     dj.yc += res.yc_jj;
   }
 
-  // lubrication_columns over the step's pairs in blocks of op_block, with resistances rc and the
-  // mid-step normals, for Sets sets of velocities at once (the pairs' indices and resistances read
-  // once for all of them): gather(bs, k, m) fills row k of each set's velocity and spin columns for
-  // pair m, use(bs, k, m) then takes their forces and torques, in pair order. With stress[s], the
-  // pass also sums set s's F r^T (StressLanes).
+  // The pairs' forces in blocks of op_block, on resistances rc at the mid-step normals, for Sets
+  // sets of velocities at once (the pairs' indices and resistances read once for all of them):
+  // velocities(set, m, v, wi, wj) (set a std::integral_constant) gives pair m's relative velocity and spins (v = u_i - u_j), which
+  // stay in registers (the loop vectorises across the pairs, the same operations as
+  // Lubrication::apply pair by pair); use(bs, k, m) then takes their forces and torques from row k
+  // of each set's block, in pair order. With stress[s], the pass also sums set s's F r^T
+  // (StressLanes).
   using Blocks = std::array<OperatorBlock, 2>;
-  template <bool Rotation, int Sets, class Gather, class Use>
-  void over_blocks(const ResistanceColumns& rc, Gather&& gather, Use&& use,
+  template <bool Rotation, int Sets, class Velocities, class Use>
+  void over_blocks(const ResistanceColumns& rc, Velocities&& velocities, Use&& use,
                    const std::array<StressLanes*, Sets>& stress) const {
     static_assert(Sets >= 1 && Sets <= 2, "at most two sets of velocities per pass");
     Blocks& bs = op_;
     const std::size_t np = couplings_.size;
     for (std::size_t m0 = 0; m0 < np; m0 += op_block) {
       const int nb = static_cast<int>(std::min<std::size_t>(op_block, np - m0));
-      for (int k = 0; k < nb; ++k) gather(bs, k, m0 + k);
-      for (int set = 0; set < Sets; ++set) {
+      auto forces = [&](auto set) {
         OperatorBlock& b = bs[set];
-        lubrication_columns<Rotation>(
-            nb, {rc.xa.data() + m0, rc.ya.data() + m0, rc.yb_ii.data() + m0, rc.yb_ji.data() + m0,
-                 rc.yc_ii.data() + m0, rc.yc_jj.data() + m0, rc.yc_ij.data() + m0, mid_.nx.data() + m0,
-                 mid_.ny.data() + m0, mid_.nz.data() + m0, b.vx.data(), b.vy.data(), b.vz.data(), b.wix.data(),
-                 b.wiy.data(), b.wiz.data(), b.wjx.data(), b.wjy.data(), b.wjz.data(), b.fx.data(), b.fy.data(),
-                 b.fz.data(), b.tix.data(), b.tiy.data(), b.tiz.data(), b.tjx.data(), b.tjy.data(), b.tjz.data()});
+        const double *xa = rc.xa.data() + m0, *ya = rc.ya.data() + m0, *yb_ii = rc.yb_ii.data() + m0,
+                     *yb_ji = rc.yb_ji.data() + m0, *yc_ii = rc.yc_ii.data() + m0, *yc_jj = rc.yc_jj.data() + m0,
+                     *yc_ij = rc.yc_ij.data() + m0;
+        const double *nx = mid_.nx.data() + m0, *ny = mid_.ny.data() + m0, *nz = mid_.nz.data() + m0;
+#pragma GCC ivdep
+        for (int k = 0; k < nb; ++k) {
+          const Resistance r{xa[k], ya[k], yb_ii[k], yb_ji[k], yc_ii[k], yc_jj[k], yc_ij[k]};
+          const double nrm[3] = {nx[k], ny[k], nz[k]};
+          double v[3], wi[3] = {0, 0, 0}, wj[3] = {0, 0, 0};
+          velocities(set, m0 + k, v, wi, wj);
+          double F[3], Ti[3], Tj[3];
+          Lubrication::apply<Rotation>(r, nrm, v, wi, wj, F, Ti, Tj);
+          b.fx[k] = F[0], b.fy[k] = F[1], b.fz[k] = F[2];
+          if constexpr (Rotation) {
+            b.tix[k] = Ti[0], b.tiy[k] = Ti[1], b.tiz[k] = Ti[2];
+            b.tjx[k] = Tj[0], b.tjy[k] = Tj[1], b.tjz[k] = Tj[2];
+          }
+        }
         if (stress[set]) stress[set]->add(b, mid_.rx.data() + m0, mid_.ry.data() + m0, mid_.rz.data() + m0, nb);
-      }
+      };
+      forces(std::integral_constant<int, 0>{});
+      if constexpr (Sets == 2) forces(std::integral_constant<int, 1>{});
       for (int k = 0; k < nb; ++k) use(static_cast<const Blocks&>(bs), k, m0 + k);
     }
   }
 
-  // Row k of a block: the relative velocity and the spins of pair m at the velocities xp.
+  // Pair m's relative velocity and spins at the velocities xp (indices written out, so that the
+  // loop around it vectorises).
   template <bool Rotation>
-  void gather_velocities(OperatorBlock& b, int k, std::size_t m, const double* xp) const {
-    const double* xi = xp + 6 * couplings_.i[m];
-    const double* xj = xp + 6 * couplings_.j[m];
-    b.vx[k] = xi[0] - xj[0];
-    b.vy[k] = xi[1] - xj[1];
-    b.vz[k] = xi[2] - xj[2];
+  [[gnu::always_inline]] void pair_velocities(std::size_t m, const double* xp, double* v, double* wi, double* wj) const {
+    const int i6 = 6 * couplings_.i[m], j6 = 6 * couplings_.j[m];
+    v[0] = xp[i6] - xp[j6];
+    v[1] = xp[i6 + 1] - xp[j6 + 1];
+    v[2] = xp[i6 + 2] - xp[j6 + 2];
     if constexpr (Rotation) {
-      b.wix[k] = xi[3], b.wiy[k] = xi[4], b.wiz[k] = xi[5];
-      b.wjx[k] = xj[3], b.wjy[k] = xj[4], b.wjz[k] = xj[5];
+      wi[0] = xp[i6 + 3], wi[1] = xp[i6 + 4], wi[2] = xp[i6 + 5];
+      wj[0] = xp[j6 + 3], wj[1] = xp[j6 + 4], wj[2] = xp[j6 + 5];
     }
   }
   // The same for the imposed relative motion: -g r_z in the plane, and the fluid spin.
   template <bool Rotation>
-  void gather_imposed(OperatorBlock& b, int k, std::size_t m, const ShearState& sh1, const Vec3& w_inf) const {
-    const double rz = record_.pairs[m].r.z();
-    b.vx[k] = -sh1.rate[0] * rz, b.vy[k] = -sh1.rate[1] * rz, b.vz[k] = 0.0;
-    if constexpr (Rotation) {
-      b.wix[k] = b.wjx[k] = w_inf.x(), b.wiy[k] = b.wjy[k] = w_inf.y(), b.wiz[k] = b.wjz[k] = w_inf.z();
-    }
+  [[gnu::always_inline]] void imposed_velocities(std::size_t m, const double* rate, const double* w_inf, double* v,
+                                                 double* wi, double* wj) const {
+    const double rz = mid_.rz[m];
+    v[0] = -rate[0] * rz, v[1] = -rate[1] * rz, v[2] = 0.0;
+    if constexpr (Rotation)
+      for (int a = 0; a < 3; ++a) wi[a] = wj[a] = w_inf[a];
   }
   // Pair m's force and torques in row k of a block, added to yp (Sign +1: the force on i to i, its
   // reaction to j) or subtracted (Sign -1: the operator, R x being minus the force).
@@ -418,11 +432,13 @@ class Implicit final : public Integrator {
     double* bp = b_.data();
     const double* xp = x.data();
     double* yp = self_times(x, y);
+    const double rate[2] = {sh1.rate[0], sh1.rate[1]};
+    const double spin[3] = {w_inf.x(), w_inf.y(), w_inf.z()};
     over_blocks<Rotation, 2>(
         couplings_.total,
-        [&](Blocks& bs, int k, std::size_t m) {
-          gather_imposed<Rotation>(bs[0], k, m, sh1, w_inf);
-          gather_velocities<Rotation>(bs[1], k, m, xp);
+        [&](auto set, std::size_t m, double* v, double* wi, double* wj) {
+          if constexpr (decltype(set)::value == 0) imposed_velocities<Rotation>(m, rate, spin, v, wi, wj);
+          else pair_velocities<Rotation>(m, xp, v, wi, wj);
         },
         [&](const Blocks& bs, int k, std::size_t m) {
           scatter_forces<Rotation, +1>(bs[0], k, m, bp);
@@ -476,7 +492,8 @@ class Implicit final : public Integrator {
     const double* xp = x.data();
     double* yp = self_times(x, y);
     over_blocks<Rotation, 1>(
-        couplings_.total, [&](Blocks& bs, int k, std::size_t m) { gather_velocities<Rotation>(bs[0], k, m, xp); },
+        couplings_.total,
+        [&](auto, std::size_t m, double* v, double* wi, double* wj) { pair_velocities<Rotation>(m, xp, v, wi, wj); },
         [&](const Blocks& bs, int k, std::size_t m) { scatter_forces<Rotation, -1>(bs[0], k, m, yp); }, {stress});
   }
   // y = (M/dt + drag) x, the operator's diagonal part; returns y's data.
