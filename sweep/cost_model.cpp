@@ -7,13 +7,13 @@ namespace shearfarm {
 namespace {
 
 // Relative cost of a step per integrator (implicit ones solve a linear system every step),
-// against the explicit 53 us/step at phi 0.5, mu 0.5, N = 500 (x86-64-v4 build), at the steps
-// with friction: the paper-length run (OS gamma0 1, phi 0.5, mu 0.5, a sheared steady state)
-// took 237 us per implicit step, 4.5 times (the factor stays 4.4: the run took 1.02 of its estimate; with the
-// x86-64-v3 build 250 against 57, 4.4; bench_step, settled random packings, same run: 3.2-4.7
-// over phi 0.40-0.55, mu 0-0.5); inertialess 5.0-6.9 (the same benchmark, trapezoidal springs;
-// 5.3-6.4 without friction, 5.0-6.9 with).
-constexpr std::array<double, 3> integrator_factor = {1.0, 4.4, 6.0};   // explicit, implicit, inertialess
+// against the explicit 39.7 us/step at phi 0.5, mu 0.5, N = 500 (x86-64-v4 build, AMD EPYC of the
+// Zen 5 class), at the steps with friction: the paper-length run (OS gamma0 1, phi 0.5, mu 0.5, a
+// sheared steady state) took 161.4 us per implicit step, 4.1 times (0.95 of the model's estimate;
+// on the machines of earlier versions 237 against 53 us, 4.5); inertialess 4.6-7.0 with friction
+// and 4.4-5.4 without (bench_step, settled random packings, all in one run, phi 0.40-0.55; without
+// friction at its twice longer step, divided by solve_factor's sqrt(2)).
+constexpr std::array<double, 3> integrator_factor = {1.0, 4.1, 5.5};   // explicit, implicit, inertialess
 
 // Neighbours and contacts per particle grow with the volume fraction; friction adds the
 // tangential-spring bookkeeping.

@@ -7,11 +7,11 @@ namespace shearfarm {
 
 struct CostModel {
   // Calibration: microseconds per particle per time step of the explicit integrator at
-  // phi = 0.5, mu = 0 (bench_step, x86-64-v4 build: 53 us/step at N = 500, phi 0.5, mu 0.5,
-  // i.e. 0.088 per particle-step without the friction factor 1.2; 57 us with the x86-64-v3
-  // build; with a second job on the machine up to 1.5 times that; `shearfarm run --json` prints
-  // us_per_step to recalibrate).
-  double us_per_particle_step = 0.088;
+  // phi = 0.5, mu = 0 (bench_step, x86-64-v4 build, AMD EPYC of the Zen 5 class: 39.7 us/step at
+  // N = 500, phi 0.5, mu 0.5, i.e. 0.066 per particle-step without the friction factor 1.2; the
+  // machines of earlier versions took 53 us; with a second job on the machine up to 1.5 times that;
+  // `shearfarm run --json` prints us_per_step to recalibrate).
+  double us_per_particle_step = 0.066;
 
   // Seconds to simulate `strain` strain units of this scene.
   double seconds(const Scene& s, double strain) const;
@@ -22,7 +22,12 @@ struct CostModel {
   // against the paper grid's 2%); otherwise, and without a target, at its maximum strain.
   double expected_strain(const Scene& s) const;
   double measured_seconds(const Scene& s) const { return seconds(s, expected_strain(s)); }
-  double preshear_seconds(const Scene& s) const { return seconds(s, s.preshear_strain); }
+  // The pre-shear is steady shear whatever the scene's protocol (its strain accumulates at gdot).
+  double preshear_seconds(const Scene& s) const {
+    Scene steady = s;
+    steady.protocol = Protocol::steady;
+    return seconds(steady, s.preshear_strain);
+  }
 };
 
 }  // namespace shearfarm

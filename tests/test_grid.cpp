@@ -279,3 +279,19 @@ TEST_CASE("the cost model expects a run with a target error to stop at its minim
   CHECK(at_min > 3 * at_cap);
   CHECK(expected < 0.7 * capped);
 }
+
+TEST_CASE("the cost model takes a pre-shear as steady shear, whatever the run's protocol", "[grid]") {
+  const CostModel cost;
+  Scene os;
+  os.protocol = Protocol::oscillatory;
+  os.gamma0 = 1;
+  os.preshear_strain = 40;
+  Scene rs = os;
+  rs.protocol = Protocol::rotary;
+  Scene ss = os;
+  ss.protocol = Protocol::steady;
+  // Oscillatory strain accumulates at 2/pi of the peak rate, the pre-shear's at the full rate.
+  CHECK(cost.seconds(os, 40) == Approx(defaults::pi / 2 * cost.seconds(rs, 40)));
+  CHECK(cost.preshear_seconds(os) == Approx(cost.seconds(ss, 40)));
+  CHECK(cost.preshear_seconds(os) == Approx(cost.preshear_seconds(rs)));
+}
