@@ -41,6 +41,9 @@
 #include <type_traits>
 
 #include <Eigen/Core>
+#if defined(__AVX2__)
+#include <immintrin.h>
+#endif
 
 #include "engine/integrator.hpp"
 #include "engine/reduction.hpp"
@@ -328,7 +331,7 @@ class Implicit final : public Integrator {
   // velocities(set, m, v, wi, wj) (set a std::integral_constant) gives pair m's relative velocity and spins (v = u_i - u_j), which
   // stay in registers (the loop vectorises across the pairs, the same operations as
   // Lubrication::apply pair by pair); use(bs, k, m) then takes their forces and torques from row k
-  // of each set's block, in pair order. With stress[s], the pass also sums set s's F r^T
+  // of each set's block, in pair order (use(bs, m0, nb) for the block's nb pairs from m0). With stress[s], the pass also sums set s's F r^T
   // (StressLanes).
   using Blocks = std::array<OperatorBlock, 2>;
   template <bool Rotation, int Sets, class Velocities, class Use>
@@ -363,7 +366,7 @@ class Implicit final : public Integrator {
       };
       forces(std::integral_constant<int, 0>{});
       if constexpr (Sets == 2) forces(std::integral_constant<int, 1>{});
-      for (int k = 0; k < nb; ++k) use(static_cast<const Blocks&>(bs), k, m0 + k);
+      use(static_cast<const Blocks&>(bs), m0, nb);
     }
   }
 
@@ -424,6 +427,68 @@ class Implicit final : public Integrator {
     }
   }
 
+  // scatter_forces for the block's nb pairs from m0, in pair order. With rotation and AVX2, four
+  // pairs at a time: their six components transposed into one 4-wide and one 2-wide vector per
+  // particle, [f, t_i] for i and [f, -t_j] for j (x + (-t) and x - (-t) round as x - t and x + t),
+  // so that each particle's row takes two vector updates instead of six scalar ones; every element
+  // of y takes the same operations in the same order, so the bits are those of scatter_forces.
+  template <bool Rotation, int Sign>
+  void scatter_block(const OperatorBlock& b, std::size_t m0, int nb, double* yp) const {
+    int k = 0;
+#if defined(__AVX2__)
+    if constexpr (Rotation) {
+      const int* ci = couplings_.i.data() + m0;
+      const int* cj = couplings_.j.data() + m0;
+      const __m256d sign = _mm256_set1_pd(-0.0);
+      // rows[q] = (c0, c1, c2, c3) of pair q for q = 0..3, from the columns c0..c3 at k.
+      auto transpose4 = [](__m256d c0, __m256d c1, __m256d c2, __m256d c3, __m256d* rows) {
+        const __m256d t0 = _mm256_unpacklo_pd(c0, c1), t1 = _mm256_unpackhi_pd(c0, c1);
+        const __m256d t2 = _mm256_unpacklo_pd(c2, c3), t3 = _mm256_unpackhi_pd(c2, c3);
+        rows[0] = _mm256_permute2f128_pd(t0, t2, 0x20);
+        rows[1] = _mm256_permute2f128_pd(t1, t3, 0x20);
+        rows[2] = _mm256_permute2f128_pd(t0, t2, 0x31);
+        rows[3] = _mm256_permute2f128_pd(t1, t3, 0x31);
+      };
+      // rows[q] = (c0, c1) of pair q.
+      auto pairs2 = [](__m256d c0, __m256d c1, __m128d* rows) {
+        const __m256d u0 = _mm256_unpacklo_pd(c0, c1), u1 = _mm256_unpackhi_pd(c0, c1);
+        rows[0] = _mm256_castpd256_pd128(u0);
+        rows[1] = _mm256_castpd256_pd128(u1);
+        rows[2] = _mm256_extractf128_pd(u0, 1);
+        rows[3] = _mm256_extractf128_pd(u1, 1);
+      };
+      for (; k + 4 <= nb; k += 4) {
+        const __m256d fx = _mm256_load_pd(b.fx.data() + k), fy = _mm256_load_pd(b.fy.data() + k),
+                      fz = _mm256_load_pd(b.fz.data() + k);
+        const __m256d ntjx = _mm256_xor_pd(_mm256_load_pd(b.tjx.data() + k), sign);
+        __m256d ri[4], rj[4];
+        __m128d si[4], sj[4];
+        transpose4(fx, fy, fz, _mm256_load_pd(b.tix.data() + k), ri);
+        transpose4(fx, fy, fz, ntjx, rj);
+        pairs2(_mm256_load_pd(b.tiy.data() + k), _mm256_load_pd(b.tiz.data() + k), si);
+        pairs2(_mm256_xor_pd(_mm256_load_pd(b.tjy.data() + k), sign),
+               _mm256_xor_pd(_mm256_load_pd(b.tjz.data() + k), sign), sj);
+        for (int q = 0; q < 4; ++q) {
+          double* yi = yp + 6 * ci[k + q];
+          double* yj = yp + 6 * cj[k + q];
+          if constexpr (Sign > 0) {
+            _mm256_storeu_pd(yi, _mm256_add_pd(_mm256_loadu_pd(yi), ri[q]));
+            _mm_storeu_pd(yi + 4, _mm_add_pd(_mm_loadu_pd(yi + 4), si[q]));
+            _mm256_storeu_pd(yj, _mm256_sub_pd(_mm256_loadu_pd(yj), rj[q]));
+            _mm_storeu_pd(yj + 4, _mm_sub_pd(_mm_loadu_pd(yj + 4), sj[q]));
+          } else {
+            _mm256_storeu_pd(yi, _mm256_sub_pd(_mm256_loadu_pd(yi), ri[q]));
+            _mm_storeu_pd(yi + 4, _mm_sub_pd(_mm_loadu_pd(yi + 4), si[q]));
+            _mm256_storeu_pd(yj, _mm256_add_pd(_mm256_loadu_pd(yj), rj[q]));
+            _mm_storeu_pd(yj + 4, _mm_add_pd(_mm_loadu_pd(yj + 4), sj[q]));
+          }
+        }
+      }
+    }
+#endif
+    for (; k < nb; ++k) scatter_forces<Rotation, Sign>(b, k, m0 + k, yp);
+  }
+
   // One pass for the solve's start: the force of the imposed relative motion of each pair on its
   // total resistance into the right-hand side (its stress starts pair_stress_), and y = A x at the
   // warm start x (its stress added), with the pairs' data read once for both.
@@ -440,9 +505,9 @@ class Implicit final : public Integrator {
           if constexpr (decltype(set)::value == 0) imposed_velocities<Rotation>(m, rate, spin, v, wi, wj);
           else pair_velocities<Rotation>(m, xp, v, wi, wj);
         },
-        [&](const Blocks& bs, int k, std::size_t m) {
-          scatter_forces<Rotation, +1>(bs[0], k, m, bp);
-          scatter_forces<Rotation, -1>(bs[1], k, m, yp);
+        [&](const Blocks& bs, std::size_t m0, int nb) {
+          scatter_block<Rotation, +1>(bs[0], m0, nb, bp);
+          scatter_block<Rotation, -1>(bs[1], m0, nb, yp);
         },
         {&lanes_, &lanes_start_});
     pair_stress_ = lanes_.take();
@@ -494,7 +559,7 @@ class Implicit final : public Integrator {
     over_blocks<Rotation, 1>(
         couplings_.total,
         [&](auto, std::size_t m, double* v, double* wi, double* wj) { pair_velocities<Rotation>(m, xp, v, wi, wj); },
-        [&](const Blocks& bs, int k, std::size_t m) { scatter_forces<Rotation, -1>(bs[0], k, m, yp); }, {stress});
+        [&](const Blocks& bs, std::size_t m0, int nb) { scatter_block<Rotation, -1>(bs[0], m0, nb, yp); }, {stress});
   }
   // y = (M/dt + drag) x, the operator's diagonal part; returns y's data.
   double* self_times(const Eigen::VectorXd& x, Eigen::VectorXd& y) const {
