@@ -215,8 +215,18 @@ class Implicit final : public Integrator {
   struct OperatorBlock {
     template <class T>
     using Lane = std::array<T, op_block>;
+    alignas(64) Lane<double> vx, vy, vz, wix, wiy, wiz, wjx, wjy, wjz;   // gather_block's
     alignas(64) Lane<double> fx, fy, fz, tix, tiy, tiz, tjx, tjy, tjz;
   };
+  // Whether the operator's velocities are gathered into a block's columns first (gather_block:
+  // with rotation and AVX2), or within the force loop (pair_velocities).
+  template <bool Rotation>
+  static constexpr bool gathered =
+#if defined(__AVX2__)
+      Rotation;
+#else
+      false;
+#endif
   // The sum over a pass's pairs of F r^T (F the force on i, r = r_j - r_i at x^n): the stress of
   // the pass's velocities. Eight lanes, pair m in lane m mod 8, each summed in pair order, and the
   // lanes added in a fixed order: the same bits on every instruction set.
@@ -328,20 +338,22 @@ class Implicit final : public Integrator {
 
   // The pairs' forces in blocks of op_block, on resistances rc at the mid-step normals, for Sets
   // sets of velocities at once (the pairs' indices and resistances read once for all of them):
-  // velocities(set, m, v, wi, wj) (set a std::integral_constant) gives pair m's relative velocity and spins (v = u_i - u_j), which
-  // stay in registers (the loop vectorises across the pairs, the same operations as
-  // Lubrication::apply pair by pair); use(bs, k, m) then takes their forces and torques from row k
-  // of each set's block, in pair order (use(bs, m0, nb) for the block's nb pairs from m0). With stress[s], the pass also sums set s's F r^T
-  // (StressLanes).
+  // prepare(bs, m0, nb) may fill the blocks' velocity columns for the block's nb pairs from m0;
+  // velocities(set, b, k, m, v, wi, wj) (set a std::integral_constant) then gives pair m's relative
+  // velocity and spins (v = u_i - u_j), row k of block b, in the force loop, which vectorises across
+  // the pairs (the same operations as Lubrication::apply pair by pair); use(bs, m0, nb) then takes
+  // their forces and torques from each set's block, in pair order. With stress[s], the pass also
+  // sums set s's F r^T (StressLanes).
   using Blocks = std::array<OperatorBlock, 2>;
-  template <bool Rotation, int Sets, class Velocities, class Use>
-  void over_blocks(const ResistanceColumns& rc, Velocities&& velocities, Use&& use,
+  template <bool Rotation, int Sets, class Prepare, class Velocities, class Use>
+  void over_blocks(const ResistanceColumns& rc, Prepare&& prepare, Velocities&& velocities, Use&& use,
                    const std::array<StressLanes*, Sets>& stress) const {
     static_assert(Sets >= 1 && Sets <= 2, "at most two sets of velocities per pass");
     Blocks& bs = op_;
     const std::size_t np = couplings_.size;
     for (std::size_t m0 = 0; m0 < np; m0 += op_block) {
       const int nb = static_cast<int>(std::min<std::size_t>(op_block, np - m0));
+      prepare(bs, m0, nb);
       auto forces = [&](auto set) {
         OperatorBlock& b = bs[set];
         const double *xa = rc.xa.data() + m0, *ya = rc.ya.data() + m0, *yb_ii = rc.yb_ii.data() + m0,
@@ -353,7 +365,7 @@ class Implicit final : public Integrator {
           const Resistance r{xa[k], ya[k], yb_ii[k], yb_ji[k], yc_ii[k], yc_jj[k], yc_ij[k]};
           const double nrm[3] = {nx[k], ny[k], nz[k]};
           double v[3], wi[3] = {0, 0, 0}, wj[3] = {0, 0, 0};
-          velocities(set, m0 + k, v, wi, wj);
+          velocities(set, static_cast<const OperatorBlock&>(b), k, m0 + k, v, wi, wj);
           double F[3], Ti[3], Tj[3];
           Lubrication::apply<Rotation>(r, nrm, v, wi, wj, F, Ti, Tj);
           b.fx[k] = F[0], b.fy[k] = F[1], b.fz[k] = F[2];
@@ -381,6 +393,65 @@ class Implicit final : public Integrator {
     if constexpr (Rotation) {
       wi[0] = xp[i6 + 3], wi[1] = xp[i6 + 4], wi[2] = xp[i6 + 5];
       wj[0] = xp[j6 + 3], wj[1] = xp[j6 + 4], wj[2] = xp[j6 + 5];
+    }
+  }
+#if defined(__AVX2__)
+  // The transpose of a 4x4 block of doubles: out[q] holds element q of c0, c1, c2 and c3.
+  [[gnu::always_inline]] static void transpose4(__m256d c0, __m256d c1, __m256d c2, __m256d c3, __m256d* out) {
+    const __m256d t0 = _mm256_unpacklo_pd(c0, c1), t1 = _mm256_unpackhi_pd(c0, c1);
+    const __m256d t2 = _mm256_unpacklo_pd(c2, c3), t3 = _mm256_unpackhi_pd(c2, c3);
+    out[0] = _mm256_permute2f128_pd(t0, t2, 0x20);
+    out[1] = _mm256_permute2f128_pd(t1, t3, 0x20);
+    out[2] = _mm256_permute2f128_pd(t0, t2, 0x31);
+    out[3] = _mm256_permute2f128_pd(t1, t3, 0x31);
+  }
+#endif
+  // Row k of a block's velocity columns.
+  [[gnu::always_inline]] static void column_velocities(const OperatorBlock& b, int k, double* v, double* wi, double* wj) {
+    v[0] = b.vx[k], v[1] = b.vy[k], v[2] = b.vz[k];
+    wi[0] = b.wix[k], wi[1] = b.wiy[k], wi[2] = b.wiz[k];
+    wj[0] = b.wjx[k], wj[1] = b.wjy[k], wj[2] = b.wjz[k];
+  }
+  // The velocity columns of the nb pairs from m0 at the velocities xp (with rotation): with AVX2
+  // four pairs at a time, each particle's six components read as one 4-wide and one 2-wide vector
+  // and transposed into the columns (v = x_i - x_j as pair_velocities computes it).
+  void gather_block(OperatorBlock& b, std::size_t m0, int nb, const double* xp) const {
+    int k = 0;
+    const int* ci = couplings_.i.data() + m0;
+    const int* cj = couplings_.j.data() + m0;
+#if defined(__AVX2__)
+    auto columns2 = [](const double* p0, const double* p1, const double* p2, const double* p3, __m256d& c0, __m256d& c1) {
+      const __m256d a = _mm256_insertf128_pd(_mm256_castpd128_pd256(_mm_loadu_pd(p0)), _mm_loadu_pd(p2), 1);
+      const __m256d c = _mm256_insertf128_pd(_mm256_castpd128_pd256(_mm_loadu_pd(p1)), _mm_loadu_pd(p3), 1);
+      c0 = _mm256_unpacklo_pd(a, c);
+      c1 = _mm256_unpackhi_pd(a, c);
+    };
+    for (; k + 4 <= nb; k += 4) {
+      const double* xi[4] = {xp + 6 * ci[k], xp + 6 * ci[k + 1], xp + 6 * ci[k + 2], xp + 6 * ci[k + 3]};
+      const double* xj[4] = {xp + 6 * cj[k], xp + 6 * cj[k + 1], xp + 6 * cj[k + 2], xp + 6 * cj[k + 3]};
+      __m256d ti[4], tj[4];
+      transpose4(_mm256_loadu_pd(xi[0]), _mm256_loadu_pd(xi[1]), _mm256_loadu_pd(xi[2]), _mm256_loadu_pd(xi[3]), ti);
+      transpose4(_mm256_loadu_pd(xj[0]), _mm256_loadu_pd(xj[1]), _mm256_loadu_pd(xj[2]), _mm256_loadu_pd(xj[3]), tj);
+      _mm256_store_pd(b.vx.data() + k, _mm256_sub_pd(ti[0], tj[0]));
+      _mm256_store_pd(b.vy.data() + k, _mm256_sub_pd(ti[1], tj[1]));
+      _mm256_store_pd(b.vz.data() + k, _mm256_sub_pd(ti[2], tj[2]));
+      _mm256_store_pd(b.wix.data() + k, ti[3]);
+      _mm256_store_pd(b.wjx.data() + k, tj[3]);
+      __m256d c0, c1;
+      columns2(xi[0] + 4, xi[1] + 4, xi[2] + 4, xi[3] + 4, c0, c1);
+      _mm256_store_pd(b.wiy.data() + k, c0);
+      _mm256_store_pd(b.wiz.data() + k, c1);
+      columns2(xj[0] + 4, xj[1] + 4, xj[2] + 4, xj[3] + 4, c0, c1);
+      _mm256_store_pd(b.wjy.data() + k, c0);
+      _mm256_store_pd(b.wjz.data() + k, c1);
+    }
+#endif
+    for (; k < nb; ++k) {
+      double v[3], wi[3], wj[3];
+      pair_velocities<true>(m0 + k, xp, v, wi, wj);
+      b.vx[k] = v[0], b.vy[k] = v[1], b.vz[k] = v[2];
+      b.wix[k] = wi[0], b.wiy[k] = wi[1], b.wiz[k] = wi[2];
+      b.wjx[k] = wj[0], b.wjy[k] = wj[1], b.wjz[k] = wj[2];
     }
   }
   // The same for the imposed relative motion: -g r_z in the plane, and the fluid spin.
@@ -440,15 +511,6 @@ class Implicit final : public Integrator {
       const int* ci = couplings_.i.data() + m0;
       const int* cj = couplings_.j.data() + m0;
       const __m256d sign = _mm256_set1_pd(-0.0);
-      // rows[q] = (c0, c1, c2, c3) of pair q for q = 0..3, from the columns c0..c3 at k.
-      auto transpose4 = [](__m256d c0, __m256d c1, __m256d c2, __m256d c3, __m256d* rows) {
-        const __m256d t0 = _mm256_unpacklo_pd(c0, c1), t1 = _mm256_unpackhi_pd(c0, c1);
-        const __m256d t2 = _mm256_unpacklo_pd(c2, c3), t3 = _mm256_unpackhi_pd(c2, c3);
-        rows[0] = _mm256_permute2f128_pd(t0, t2, 0x20);
-        rows[1] = _mm256_permute2f128_pd(t1, t3, 0x20);
-        rows[2] = _mm256_permute2f128_pd(t0, t2, 0x31);
-        rows[3] = _mm256_permute2f128_pd(t1, t3, 0x31);
-      };
       // rows[q] = (c0, c1) of pair q.
       auto pairs2 = [](__m256d c0, __m256d c1, __m128d* rows) {
         const __m256d u0 = _mm256_unpacklo_pd(c0, c1), u1 = _mm256_unpackhi_pd(c0, c1);
@@ -501,8 +563,12 @@ class Implicit final : public Integrator {
     const double spin[3] = {w_inf.x(), w_inf.y(), w_inf.z()};
     over_blocks<Rotation, 2>(
         couplings_.total,
-        [&](auto set, std::size_t m, double* v, double* wi, double* wj) {
+        [&](Blocks& bs, std::size_t m0, int nb) {
+          if constexpr (gathered<Rotation>) gather_block(bs[1], m0, nb, xp);
+        },
+        [&](auto set, const OperatorBlock& b, int k, std::size_t m, double* v, double* wi, double* wj) {
           if constexpr (decltype(set)::value == 0) imposed_velocities<Rotation>(m, rate, spin, v, wi, wj);
+          else if constexpr (gathered<Rotation>) column_velocities(b, k, v, wi, wj);
           else pair_velocities<Rotation>(m, xp, v, wi, wj);
         },
         [&](const Blocks& bs, std::size_t m0, int nb) {
@@ -558,7 +624,13 @@ class Implicit final : public Integrator {
     double* yp = self_times(x, y);
     over_blocks<Rotation, 1>(
         couplings_.total,
-        [&](auto, std::size_t m, double* v, double* wi, double* wj) { pair_velocities<Rotation>(m, xp, v, wi, wj); },
+        [&](Blocks& bs, std::size_t m0, int nb) {
+          if constexpr (gathered<Rotation>) gather_block(bs[0], m0, nb, xp);
+        },
+        [&](auto, const OperatorBlock& b, int k, std::size_t m, double* v, double* wi, double* wj) {
+          if constexpr (gathered<Rotation>) column_velocities(b, k, v, wi, wj);
+          else pair_velocities<Rotation>(m, xp, v, wi, wj);
+        },
         [&](const Blocks& bs, std::size_t m0, int nb) { scatter_block<Rotation, -1>(bs[0], m0, nb, yp); }, {stress});
   }
   // y = (M/dt + drag) x, the operator's diagonal part; returns y's data.
