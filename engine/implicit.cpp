@@ -324,12 +324,26 @@ class Implicit final : public Integrator {
     DiagonalSums& di = blocks_[i];
     DiagonalSums& dj = blocks_[j];
     const double dxy = res.xa - res.ya;
+#if defined(__AVX2__)
+    // The same products and sums, four and two components at a time.
+    const __m256d nn4 = _mm256_loadu_pd(nn);
+    const __m128d nn2 = _mm_loadu_pd(nn + 4);
+    auto add = [&](double* sums, double c) {
+      _mm256_storeu_pd(sums, _mm256_add_pd(_mm256_loadu_pd(sums), _mm256_mul_pd(_mm256_set1_pd(c), nn4)));
+      _mm_storeu_pd(sums + 4, _mm_add_pd(_mm_loadu_pd(sums + 4), _mm_mul_pd(_mm_set1_pd(c), nn2)));
+    };
+    add(di.uu, dxy);
+    add(dj.uu, dxy);
+    add(di.ww, res.yc_ii);
+    add(dj.ww, res.yc_jj);
+#else
     for (int k = 0; k < 6; ++k) {
       di.uu[k] += dxy * nn[k];
       dj.uu[k] += dxy * nn[k];
       di.ww[k] += res.yc_ii * nn[k];
       dj.ww[k] += res.yc_jj * nn[k];
     }
+#endif
     di.ya += res.ya;
     dj.ya += res.ya;
     di.yc += res.yc_ii;
