@@ -431,9 +431,9 @@ class Implicit final : public Integrator {
   // and transposed into the columns (v = x_i - x_j as pair_velocities computes it).
   void gather_block(OperatorBlock& b, std::size_t m0, int nb, const double* xp) const {
     int k = 0;
+#if defined(__AVX2__)
     const int* ci = couplings_.i.data() + m0;
     const int* cj = couplings_.j.data() + m0;
-#if defined(__AVX2__)
     auto columns2 = [](const double* p0, const double* p1, const double* p2, const double* p3, __m256d& c0, __m256d& c1) {
       const __m256d a = _mm256_insertf128_pd(_mm256_castpd128_pd256(_mm_loadu_pd(p0)), _mm_loadu_pd(p2), 1);
       const __m256d c = _mm256_insertf128_pd(_mm256_castpd128_pd256(_mm_loadu_pd(p1)), _mm_loadu_pd(p3), 1);
