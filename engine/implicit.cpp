@@ -468,6 +468,18 @@ class Implicit final : public Integrator {
       b.wjx[k] = wj[0], b.wjy[k] = wj[1], b.wjz[k] = wj[2];
     }
   }
+  // A block's velocities at xp, for over_blocks: prepare gathers them into the block's columns
+  // where that pays (gathered), x_velocities then reads them there or gathers them in the loop.
+  template <bool Rotation>
+  void prepare_x(OperatorBlock& b, std::size_t m0, int nb, const double* xp) const {
+    if constexpr (gathered<Rotation>) gather_block(b, m0, nb, xp);
+  }
+  template <bool Rotation>
+  [[gnu::always_inline]] void x_velocities(const OperatorBlock& b, int k, std::size_t m, const double* xp, double* v,
+                                           double* wi, double* wj) const {
+    if constexpr (gathered<Rotation>) column_velocities(b, k, v, wi, wj);
+    else pair_velocities<Rotation>(m, xp, v, wi, wj);
+  }
   // The same for the imposed relative motion: -g r_z in the plane, and the fluid spin.
   template <bool Rotation>
   [[gnu::always_inline]] void imposed_velocities(std::size_t m, const double* rate, const double* w_inf, double* v,
@@ -478,36 +490,23 @@ class Implicit final : public Integrator {
       for (int a = 0; a < 3; ++a) wi[a] = wj[a] = w_inf[a];
   }
   // Pair m's force and torques in row k of a block, added to yp (Sign +1: the force on i to i, its
-  // reaction to j) or subtracted (Sign -1: the operator, R x being minus the force).
+  // reaction to j) or subtracted (Sign -1: the operator, R x being minus the force). The sign
+  // multiplies exactly, and x + (-f) rounds as x - f.
   template <bool Rotation, int Sign>
   void scatter_forces(const OperatorBlock& b, int k, std::size_t m, double* yp) const {
+    constexpr double sign = Sign;
     double* yi = yp + 6 * couplings_.i[m];
     double* yj = yp + 6 * couplings_.j[m];
     const double f[3] = {b.fx[k], b.fy[k], b.fz[k]};
+    for (int a = 0; a < 3; ++a) {
+      yi[a] += sign * f[a];
+      yj[a] -= sign * f[a];
+    }
     if constexpr (Rotation) {
       const double ti[3] = {b.tix[k], b.tiy[k], b.tiz[k]}, tj[3] = {b.tjx[k], b.tjy[k], b.tjz[k]};
       for (int a = 0; a < 3; ++a) {
-        if constexpr (Sign > 0) {
-          yi[a] += f[a];
-          yj[a] -= f[a];
-          yi[3 + a] += ti[a];
-          yj[3 + a] += tj[a];
-        } else {
-          yi[a] -= f[a];
-          yj[a] += f[a];
-          yi[3 + a] -= ti[a];
-          yj[3 + a] -= tj[a];
-        }
-      }
-    } else {
-      for (int a = 0; a < 3; ++a) {
-        if constexpr (Sign > 0) {
-          yi[a] += f[a];
-          yj[a] -= f[a];
-        } else {
-          yi[a] -= f[a];
-          yj[a] += f[a];
-        }
+        yi[3 + a] += sign * ti[a];
+        yj[3 + a] += sign * tj[a];
       }
     }
   }
@@ -544,20 +543,19 @@ class Implicit final : public Integrator {
         pairs2(_mm256_load_pd(b.tiy.data() + k), _mm256_load_pd(b.tiz.data() + k), si);
         pairs2(_mm256_xor_pd(_mm256_load_pd(b.tjy.data() + k), sign),
                _mm256_xor_pd(_mm256_load_pd(b.tjz.data() + k), sign), sj);
-        for (int q = 0; q < 4; ++q) {
-          double* yi = yp + 6 * ci[k + q];
-          double* yj = yp + 6 * cj[k + q];
-          if constexpr (Sign > 0) {
-            _mm256_storeu_pd(yi, _mm256_add_pd(_mm256_loadu_pd(yi), ri[q]));
-            _mm_storeu_pd(yi + 4, _mm_add_pd(_mm_loadu_pd(yi + 4), si[q]));
-            _mm256_storeu_pd(yj, _mm256_sub_pd(_mm256_loadu_pd(yj), rj[q]));
-            _mm_storeu_pd(yj + 4, _mm_sub_pd(_mm_loadu_pd(yj + 4), sj[q]));
+        // A particle's row plus (Plus) or minus its two vectors.
+        auto update = [](double* y, __m256d v4, __m128d v2, auto plus) {
+          if constexpr (decltype(plus)::value) {
+            _mm256_storeu_pd(y, _mm256_add_pd(_mm256_loadu_pd(y), v4));
+            _mm_storeu_pd(y + 4, _mm_add_pd(_mm_loadu_pd(y + 4), v2));
           } else {
-            _mm256_storeu_pd(yi, _mm256_sub_pd(_mm256_loadu_pd(yi), ri[q]));
-            _mm_storeu_pd(yi + 4, _mm_sub_pd(_mm_loadu_pd(yi + 4), si[q]));
-            _mm256_storeu_pd(yj, _mm256_add_pd(_mm256_loadu_pd(yj), rj[q]));
-            _mm_storeu_pd(yj + 4, _mm_add_pd(_mm_loadu_pd(yj + 4), sj[q]));
+            _mm256_storeu_pd(y, _mm256_sub_pd(_mm256_loadu_pd(y), v4));
+            _mm_storeu_pd(y + 4, _mm_sub_pd(_mm_loadu_pd(y + 4), v2));
           }
+        };
+        for (int q = 0; q < 4; ++q) {
+          update(yp + 6 * ci[k + q], ri[q], si[q], std::bool_constant<(Sign > 0)>{});
+          update(yp + 6 * cj[k + q], rj[q], sj[q], std::bool_constant<(Sign < 0)>{});
         }
       }
     }
@@ -577,13 +575,10 @@ class Implicit final : public Integrator {
     const double spin[3] = {w_inf.x(), w_inf.y(), w_inf.z()};
     over_blocks<Rotation, 2>(
         couplings_.total,
-        [&](Blocks& bs, std::size_t m0, int nb) {
-          if constexpr (gathered<Rotation>) gather_block(bs[1], m0, nb, xp);
-        },
+        [&](Blocks& bs, std::size_t m0, int nb) { prepare_x<Rotation>(bs[1], m0, nb, xp); },
         [&](auto set, const OperatorBlock& b, int k, std::size_t m, double* v, double* wi, double* wj) {
           if constexpr (decltype(set)::value == 0) imposed_velocities<Rotation>(m, rate, spin, v, wi, wj);
-          else if constexpr (gathered<Rotation>) column_velocities(b, k, v, wi, wj);
-          else pair_velocities<Rotation>(m, xp, v, wi, wj);
+          else x_velocities<Rotation>(b, k, m, xp, v, wi, wj);
         },
         [&](const Blocks& bs, std::size_t m0, int nb) {
           scatter_block<Rotation, +1>(bs[0], m0, nb, bp);
@@ -638,12 +633,9 @@ class Implicit final : public Integrator {
     double* yp = self_times(x, y);
     over_blocks<Rotation, 1>(
         couplings_.total,
-        [&](Blocks& bs, std::size_t m0, int nb) {
-          if constexpr (gathered<Rotation>) gather_block(bs[0], m0, nb, xp);
-        },
+        [&](Blocks& bs, std::size_t m0, int nb) { prepare_x<Rotation>(bs[0], m0, nb, xp); },
         [&](auto, const OperatorBlock& b, int k, std::size_t m, double* v, double* wi, double* wj) {
-          if constexpr (gathered<Rotation>) column_velocities(b, k, v, wi, wj);
-          else pair_velocities<Rotation>(m, xp, v, wi, wj);
+          x_velocities<Rotation>(b, k, m, xp, v, wi, wj);
         },
         [&](const Blocks& bs, std::size_t m0, int nb) { scatter_block<Rotation, -1>(bs[0], m0, nb, yp); }, {stress});
   }
