@@ -116,6 +116,18 @@ std::optional<Row> stored_reference(Database& db, const std::string& study, doub
   return std::nullopt;
 }
 
+// The study's name, its key in the database: every parameter that sets the scene's trajectories.
+// The seed and the pre-shear are named only where they differ from the defaults, so that the names
+// of the studies before them (and their stored references) stay valid; without them, a study of
+// another seed took the first seed's stored reference and replaced its rows.
+std::string study_name(const ConvergeOptions& o, const std::string& proto, double g0) {
+  const ConvergeOptions defaults;
+  std::string name = fmt::format("{} phi={} mu={} gamma0={} N={} strain={}", proto, o.phi, o.mu, g0, o.particles, o.strain);
+  if (o.seed != defaults.seed) name += fmt::format(" seed={}", o.seed);
+  if (o.preshear_strain != defaults.preshear_strain) name += fmt::format(" preshear={}", o.preshear_strain);
+  return name;
+}
+
 void converge(const ConvergeOptions& o) {
   std::optional<Database> db;
   if (!o.db.empty()) db.emplace(o.db);
@@ -132,7 +144,7 @@ void converge(const ConvergeOptions& o) {
       s.strain = o.strain;
       s.preshear_strain = o.preshear_strain;
       s.validate();
-      const std::string study = fmt::format("{} phi={} mu={} gamma0={} N={} strain={}", proto, o.phi, o.mu, g0, o.particles, o.strain);
+      const std::string study = study_name(o, proto, g0);
       std::cout << "== " << study << "\n";
       // Shared pre-shear with the reference (explicit) integrator, whatever the default is, so
       // that a study's starting state does not change with the default.

@@ -499,6 +499,18 @@ TEST_CASE("converge stores its study, and adds to it reusing the stored referenc
   CHECK(third.code == 0);
   CHECK_THAT(third.out, Catch::Contains("reference: not in the database, running it"));
 
+  // Another seed is another study: its reference is run, and the first seed's rows stay.
+  const auto rows_before = dump(db, "SELECT study, integrator, dt, eta_star FROM convergence ORDER BY study, integrator, dt");
+  const Outcome other_seed = run(with({"--integrator-factors", "implicit=2", "--reference-factor", "2", "--reuse-reference",
+                                       "--seed", "2"}),
+                                 "converge-seed");
+  INFO(other_seed.out << other_seed.err);
+  REQUIRE(other_seed.code == 0);
+  CHECK_THAT(other_seed.out, Catch::Contains("seed=2") && Catch::Contains("reference: not in the database, running it"));
+  CHECK(count(db, "SELECT count(*) FROM convergence WHERE study LIKE '% seed=2%'") == 2);
+  CHECK(dump(db, "SELECT study, integrator, dt, eta_star FROM convergence WHERE study NOT LIKE '% seed=2%' ORDER BY study, "
+                 "integrator, dt") == rows_before);
+
   const Outcome no_db = run({"converge", "--reuse-reference", "--particles", "50"}, "converge-nodb");
   CHECK(no_db.code != 0);
   CHECK_THAT(no_db.err, Catch::Contains("--reuse-reference") && Catch::Contains("--db"));
