@@ -1,5 +1,6 @@
 #include "sweep/cost_model.hpp"
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 
@@ -22,6 +23,19 @@ double density_factor(const Scene& s) {
   return crowding * (s.mu > 0 ? 1.2 : 1.0);
 }
 
+// Rotary shear (RS, RRS) builds a denser contact network than oscillatory shear at the same
+// amplitude, and the implicit solve takes more iterations on it: the rotary paper-length run (RS
+// gamma0 1, phi 0.5, mu 0.5) took 176.3 us per step against the oscillatory one's 139.2 (Z 2.30
+// against 1.50, 5.9 solver iterations against 4.2), 1.27 times; in the work-precision study (phi
+// 0.55, an earlier version, two runs at a time) RS over OS per step was 1.29 (mu 0.5) and 1.24
+// (mu 0) at gamma0 1, and 1.09 and 1.02 at gamma0 0.1. So 1.05 up to gamma0 0.1, 1.27 from
+// gamma0 1 on, and log-linear between.
+double protocol_factor(const Scene& s) {
+  if (s.protocol != Protocol::rotary && s.protocol != Protocol::reversible_rotary) return 1.0;
+  const double x = std::clamp(std::log10(s.gamma0 / 0.1), 0.0, 1.0);
+  return 1.05 + 0.22 * x;
+}
+
 // The implicit schemes' solve takes more iterations per step at a longer step: the frictionless
 // default (twice the step with friction) gave 1.3-1.5 times the strain rate of the step with
 // friction in the work-precision study (phi 0.55, mu 0, OS and RS, gamma0 0.1 and 1), a step
@@ -42,7 +56,7 @@ double CostModel::seconds(const Scene& s, double strain) const {
   const double accumulation = s.protocol == Protocol::oscillatory ? 2.0 / defaults::pi : 1.0;
   const double steps = strain / (accumulation * s.shear_rate * s.time_step());
   return 1e-6 * us_per_particle_step * s.particles * steps * density_factor(s) *
-         integrator_factor[static_cast<int>(s.integrator)] * solve_factor(s);
+         integrator_factor[static_cast<int>(s.integrator)] * solve_factor(s) * protocol_factor(s);
 }
 
 double CostModel::expected_strain(const Scene& s) const {

@@ -290,8 +290,36 @@ TEST_CASE("the cost model takes a pre-shear as steady shear, whatever the run's 
   rs.protocol = Protocol::rotary;
   Scene ss = os;
   ss.protocol = Protocol::steady;
-  // Oscillatory strain accumulates at 2/pi of the peak rate, the pre-shear's at the full rate.
-  CHECK(cost.seconds(os, 40) == Approx(defaults::pi / 2 * cost.seconds(rs, 40)));
+  // Oscillatory strain accumulates at 2/pi of the peak rate, the pre-shear's at the full rate; a
+  // rotary step at gamma0 1 costs 1.27 times an oscillatory one (protocol_factor).
+  CHECK(cost.seconds(os, 40) == Approx(defaults::pi / 2 * cost.seconds(rs, 40) / 1.27));
   CHECK(cost.preshear_seconds(os) == Approx(cost.seconds(ss, 40)));
   CHECK(cost.preshear_seconds(os) == Approx(cost.preshear_seconds(rs)));
+}
+
+TEST_CASE("the cost model costs a rotary step above an oscillatory one, more so at large amplitude", "[grid]") {
+  const CostModel cost;
+  Scene os;
+  os.protocol = Protocol::oscillatory;
+  Scene rs = os, rrs = os, ss = os;
+  rs.protocol = Protocol::rotary;
+  rrs.protocol = Protocol::reversible_rotary;
+  ss.protocol = Protocol::steady;
+  // Per unit of time (strain over the rate at which each protocol accumulates it).
+  auto per_step = [&](const Scene& s) {
+    const double accumulation = s.protocol == Protocol::oscillatory ? 2.0 / defaults::pi : 1.0;
+    return cost.seconds(s, accumulation);
+  };
+  for (double g0 : {0.05, 0.1}) {
+    os.gamma0 = rs.gamma0 = g0;
+    CHECK(per_step(rs) == Approx(1.05 * per_step(os)));
+  }
+  for (double g0 : {1.0, 10.0}) {
+    os.gamma0 = rs.gamma0 = rrs.gamma0 = g0;
+    CHECK(per_step(rs) == Approx(1.27 * per_step(os)));
+    CHECK(per_step(rrs) == Approx(per_step(rs)));
+  }
+  os.gamma0 = rs.gamma0 = std::sqrt(0.1);   // halfway in log between 0.1 and 1
+  CHECK(per_step(rs) == Approx(1.16 * per_step(os)));
+  CHECK(per_step(ss) == Approx(per_step(os)));
 }
