@@ -51,12 +51,16 @@ double solve_factor(const Scene& s) {
 
 }  // namespace
 
+double CostModel::step_seconds(const Scene& s) const {
+  return 1e-6 * us_per_particle_step * s.particles * density_factor(s) *
+         integrator_factor[static_cast<int>(s.integrator)] * solve_factor(s) * protocol_factor(s);
+}
+
 double CostModel::seconds(const Scene& s, double strain) const {
   // Strain accumulates at gdot in SS, RS and RRS; in OS at the mean of |gdot0 cos(wt)|, 2/pi of gdot0.
   const double accumulation = s.protocol == Protocol::oscillatory ? 2.0 / defaults::pi : 1.0;
   const double steps = strain / (accumulation * s.shear_rate * s.time_step());
-  return 1e-6 * us_per_particle_step * s.particles * steps * density_factor(s) *
-         integrator_factor[static_cast<int>(s.integrator)] * solve_factor(s) * protocol_factor(s);
+  return steps * step_seconds(s);
 }
 
 double CostModel::expected_strain(const Scene& s) const {

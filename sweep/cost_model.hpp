@@ -13,6 +13,8 @@ struct CostModel {
   // `shearfarm run --json` prints us_per_step to recalibrate).
   double us_per_particle_step = 0.066;
 
+  // Seconds one time step of this scene takes.
+  double step_seconds(const Scene& s) const;
   // Seconds to simulate `strain` strain units of this scene.
   double seconds(const Scene& s, double strain) const;
   // The measured strain a run is expected to take. With a target error it may stop from its

@@ -305,21 +305,16 @@ TEST_CASE("the cost model costs a rotary step above an oscillatory one, more so 
   rs.protocol = Protocol::rotary;
   rrs.protocol = Protocol::reversible_rotary;
   ss.protocol = Protocol::steady;
-  // Per unit of time (strain over the rate at which each protocol accumulates it).
-  auto per_step = [&](const Scene& s) {
-    const double accumulation = s.protocol == Protocol::oscillatory ? 2.0 / defaults::pi : 1.0;
-    return cost.seconds(s, accumulation);
-  };
   for (double g0 : {0.05, 0.1}) {
     os.gamma0 = rs.gamma0 = g0;
-    CHECK(per_step(rs) == Approx(1.05 * per_step(os)));
+    CHECK(cost.step_seconds(rs) == Approx(1.05 * cost.step_seconds(os)));
   }
   for (double g0 : {1.0, 10.0}) {
     os.gamma0 = rs.gamma0 = rrs.gamma0 = g0;
-    CHECK(per_step(rs) == Approx(1.27 * per_step(os)));
-    CHECK(per_step(rrs) == Approx(per_step(rs)));
+    CHECK(cost.step_seconds(rs) == Approx(1.27 * cost.step_seconds(os)));
+    CHECK(cost.step_seconds(rrs) == Approx(cost.step_seconds(rs)));
   }
   os.gamma0 = rs.gamma0 = std::sqrt(0.1);   // halfway in log between 0.1 and 1
-  CHECK(per_step(rs) == Approx(1.16 * per_step(os)));
-  CHECK(per_step(ss) == Approx(per_step(os)));
+  CHECK(cost.step_seconds(rs) == Approx(1.16 * cost.step_seconds(os)));
+  CHECK(cost.step_seconds(ss) == Approx(cost.step_seconds(os)));
 }
