@@ -20,6 +20,7 @@ struct RunOptions {
   std::string integrator = to_string(Scene{}.integrator);
   double theta0 = std::numeric_limits<double>::quiet_NaN();
   double dt = std::numeric_limits<double>::quiet_NaN();
+  double dt_stretch = std::numeric_limits<double>::quiet_NaN();
   double target_error = std::numeric_limits<double>::quiet_NaN();
   std::string init, save_config, json, series, cycles, gofr;
   int series_every = 100;
@@ -47,6 +48,7 @@ void run_scene(RunOptions& o) {
   s.integrator = integrator_from_string(o.integrator);
   if (!std::isnan(o.theta0)) s.theta0 = o.theta0;
   if (!std::isnan(o.dt)) s.dt = o.dt;
+  if (!std::isnan(o.dt_stretch)) s.dt_stretch = o.dt_stretch;
   if (!std::isnan(o.target_error)) s.target_error = o.target_error;
   if (!o.init.empty()) s.init_file = o.init;
   s.validate();
@@ -76,6 +78,7 @@ void run_scene(RunOptions& o) {
   for (auto& [k, v] : results.items()) j[k] = v;
   j["integrator"] = to_string(s.integrator);
   j["dt"] = sim->time_step();
+  j["dt_stretch"] = sim->scene().step_stretch();
   j["solver_iterations_per_step"] = r.solver_iterations;
   j["us_per_step"] = r.steps > 0 ? 1e6 * r.wall_seconds / static_cast<double>(r.steps) : 0.0;
   const double total_strain = s.preshear_strain + r.strain;
@@ -134,6 +137,8 @@ void register_run(CLI::App& app) {
   cmd->add_option("--min-strain", s.min_strain, "Never stop for --target-error before this measured strain")->capture_default_str();
   cmd->add_option("--target-error", o->target_error, "Stop once the relative standard error of eta* is below this");
   cmd->add_option("--dt", o->dt, "Time step (default: the integrator's accurate default)");
+  cmd->add_option("--dt-stretch", o->dt_stretch,
+                  "os: how far a step may stretch near the reversals, 1-4 (default: 2 implicit, 1 otherwise)");
   cmd->add_option("--integrator", o->integrator, "explicit, implicit or inertialess")->capture_default_str();
   cmd->add_option("--stokes", s.stokes, "Stokes number St")->capture_default_str();
   cmd->add_option("--kn", s.kn, "Normal contact stiffness")->capture_default_str();

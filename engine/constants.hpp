@@ -17,6 +17,7 @@ inline constexpr double h_out = 0.2;             // outer lubrication cutoff [a1
 inline constexpr double preshear_strain = 40.0;  // paper §2.2
 inline constexpr double measured_strain = 300.0; // paper §2.1
 inline constexpr double theta0_rrs = pi;         // paper's RRS reversal angle
+inline constexpr double dt_stretch_implicit = 2.0;  // the implicit oscillatory steps near the reversals (default_dt_stretch)
 // Verlet skin [a1]; rebuild after skin/2 relative motion. Small: at the step's strain of ~2e-6 a
 // list lasts ~10^4 steps even so (a rebuild, ~0.3 ms at N = 500, costs < 0.1 us/step), while every
 // listed pair costs every step (N = 500, phi 0.5: 1570 listed for 1410 in range; 1790 at 0.25).

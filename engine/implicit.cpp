@@ -118,7 +118,7 @@ class Implicit final : public Integrator {
       b_.segment<3>(6 * i) = mt * u_old + out_.force[i];
       b_.segment<3>(6 * i + 3) = rot ? Vec3(mr * w_old + out_.torque[i]) : Vec3::Zero();
     }
-    warm_start(n);
+    warm_start(n, ctx.dt_ratio);
     mid_step_geometry(ctx, gx, gy, npairs);
     // The lubrication resistances at the mid-step gaps, and the operator's pairs and diagonal blocks.
     for (std::size_t m = 0; m < npairs; ++m) {
@@ -308,10 +308,12 @@ class Implicit final : public Integrator {
   // The warm start of the solve, from the linear extrapolation of the last two solutions (the
   // non-affine velocities change smoothly): it needs half the iterations of the last solution
   // alone, and it does not lag. guess_ holds it, previous_ the last solution.
-  void warm_start(int n) {
+  void warm_start(int n, double dt_ratio) {
     if (guess_.size() != 6 * n) guess_ = Eigen::VectorXd::Zero(6 * n);
     if (previous_.size() != guess_.size()) previous_ = guess_;
-    extrapolated_ = 2.0 * guess_ - previous_;
+    // In time: with steps of varying length the last difference scales with this step's length.
+    if (dt_ratio == 1.0) extrapolated_ = 2.0 * guess_ - previous_;
+    else extrapolated_ = guess_ + dt_ratio * (guess_ - previous_);
     previous_ = guess_;
     guess_.swap(extrapolated_);
   }

@@ -18,6 +18,7 @@ struct StepContext {
   double dt;
   long long step;                        // global step counter, for error messages
   double density;
+  double dt_ratio = 1.0;                 // dt over the last step's (stretched oscillatory steps vary)
 };
 
 // The stress of a step (lubrication pairs and contacts; the imposed 2(1 + 2.5 phi) E_inf part is

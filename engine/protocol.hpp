@@ -34,4 +34,31 @@ class ShearProtocol {
   double gdot_, gamma0_, omega_, period_;
 };
 
+// The steps of an oscillatory cycle stretched where the shear rate is low (Scene::dt_stretch).
+// With g(theta) = max(|cos theta|, 1/c) the steps are equal increments of S(theta), the integral
+// of g over the phase theta = omega t, so that a step spans d theta = dS / g: where |cos theta|
+// >= 1/c its strain increment gamma0 |cos theta| d theta is the same at every step, that of a step
+// dt at the peak rate (the strain per step of fixed steps dt), and near the reversals, where the
+// rate falls below 1/c of its peak, the step is c dt. Steps per cycle: 4 Q / (omega dt) rounded
+// up, Q = S(pi/2) = sin theta* + (pi/2 - theta*) / c with cos theta* = 1/c. c = 1 would give
+// equal steps (Q = pi/2, 2 pi / (omega dt) of them); the simulation takes its fixed steps then.
+class StretchedSteps {
+ public:
+  StretchedSteps(double stretch, double omega, long long steps_per_cycle);
+  // The steps per cycle at the step dt at the peak rate (at least 1).
+  static long long count(double stretch, double omega, double dt);
+  long long steps_per_cycle() const { return steps_; }
+  // The phase at the start of step k of the cycle (0 <= k <= steps_per_cycle: 2 pi at the end), and
+  // the step's length in time.
+  double phase(long long k) const;
+  double dt(long long k) const { return (phase(k + 1) - phase(k)) / omega_; }
+  // Steps of a stretched cycle over steps of fixed ones at the same dt: (2/pi) Q.
+  static double step_fraction(double stretch);
+
+ private:
+  double quarter(double r) const;   // theta in [0, pi/2] where S(theta) = r
+  double c_, omega_, theta_star_, sin_star_, q_;
+  long long steps_;
+};
+
 }  // namespace shearfarm

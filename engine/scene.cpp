@@ -60,6 +60,20 @@ double Scene::cycle_period() const {
 
 double Scene::time_step() const { return dt ? *dt : default_time_step(*this); }
 
+double Scene::step_stretch() const {
+  return protocol == Protocol::oscillatory ? dt_stretch.value_or(default_dt_stretch(*this)) : 1.0;
+}
+
+double default_dt_stretch(const Scene& s) {
+  // Where the oscillatory rate is low the step's strain increment, and with it every pair's
+  // relative displacement per step, is small: a step of c dt there moves the particles less than
+  // the step dt at the peak rate. The implicit scheme takes c = defaults::dt_stretch_implicit: its
+  // steady-state averages stay within their errors of the explicit references (docs/time-step.md).
+  // The explicit scheme's step is set by the lubrication relaxation, whatever the rate: fixed; the
+  // inertialess scheme's stretch is not studied: fixed.
+  return s.integrator == IntegratorKind::implicit ? defaults::dt_stretch_implicit : 1.0;
+}
+
 double default_time_step(const Scene& s) {
   // From the dt study (docs/time-step.md; N = 200, phi = 0.5, mu = 0.5, OS gamma0 = 0.05):
   // - explicit: t_lub = m_small / (2 X^A(h_in)), the relaxation time of the closest pair of
@@ -133,6 +147,12 @@ void Scene::validate() const {
   require(min_strain >= 0.0 && min_strain <= strain, "min_strain", "0 <= min_strain <= strain", min_strain);
   if (target_error) require(*target_error > 0.0 && *target_error < 1.0, "target_error", "0 < target_error < 1", *target_error);
   if (dt) require(*dt > 0.0 && std::isfinite(*dt), "dt", "dt > 0", *dt);
+  if (dt_stretch) {
+    require(*dt_stretch >= 1.0 && *dt_stretch <= 4.0, "dt_stretch", "1 <= dt_stretch <= 4", *dt_stretch);
+    if (integrator == IntegratorKind::explicit_verlet)
+      require(*dt_stretch == 1.0, "dt_stretch",
+              "1 with the explicit integrator (its step is set by the lubrication relaxation, not the shear rate)", *dt_stretch);
+  }
 }
 
 }  // namespace shearfarm

@@ -42,6 +42,7 @@ struct Scene {
   double min_strain = 0.0;              // never stop for target_error before this measured strain
   std::optional<double> target_error;   // stop when rel. std. error of eta* falls below this
   std::optional<double> dt;             // time step [rho a1^2/eta0 units]; default from the integrator
+  std::optional<double> dt_stretch;     // os: how far a step may stretch where the rate is low (StretchedSteps); default_dt_stretch
   IntegratorKind integrator = IntegratorKind::implicit;   // the best accurate one; explicit_verlet is the reference (docs/time-step.md)
   bool rotation = true;                 // rotational degrees of freedom
   std::optional<std::string> init_file; // start from this configuration instead of random
@@ -52,6 +53,7 @@ struct Scene {
   double density() const { return stokes / shear_rate; }   // rho from St = rho gdot a1^2 / eta0
   bool frictional() const { return mu > 0.0 && kt > 0.0; }   // tangential springs act (ForceModel)
   double time_step() const;             // dt or the integrator's default
+  double step_stretch() const;          // dt_stretch or its default in os, 1 in the other protocols
   double strain_per_cycle() const;      // 4 gamma0 (os), 2 pi gamma0 (rs), 2 theta0 gamma0 (rrs), 1 (ss)
   double cycle_period() const;          // in time units
 
@@ -61,5 +63,8 @@ struct Scene {
 
 // The default time step of each integrator (chosen from the dt study in docs/time-step.md).
 double default_time_step(const Scene& s);
+// The default stretch of the oscillatory steps near the reversals (docs/time-step.md): the
+// implicit scheme's steps stretch, the others' stay fixed.
+double default_dt_stretch(const Scene& s);
 
 }  // namespace shearfarm

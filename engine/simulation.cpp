@@ -18,7 +18,7 @@ namespace shearfarm {
 namespace {
 using Clock = std::chrono::steady_clock;
 constexpr std::uint32_t save_magic = 0x5346534d;   // "SFSM"
-constexpr std::uint32_t save_version = 2;   // 2: the scene without adaptive_dt
+constexpr std::uint32_t save_version = 3;   // 2: the scene without adaptive_dt; 3: with dt_stretch
 
 // Scene fields in a fixed order, for the exact-continuation payload.
 void write_scene(Writer& w, const Scene& s) {
@@ -29,6 +29,7 @@ void write_scene(Writer& w, const Scene& s) {
   w.pod(s.kn); w.pod(s.kt); w.pod(s.h_in); w.pod(s.h_out); w.pod(s.preshear_strain); w.pod(s.strain);
   w.pod(s.min_strain); w.pod(s.target_error.has_value()); w.pod(s.target_error.value_or(0.0));
   w.pod(s.dt.has_value()); w.pod(s.dt.value_or(0.0));
+  w.pod(s.dt_stretch.has_value()); w.pod(s.dt_stretch.value_or(0.0));
   w.pod(static_cast<int>(s.integrator)); w.pod(s.rotation);
   w.pod(s.init_file.has_value()); w.str(s.init_file.value_or(""));
 }
@@ -48,6 +49,7 @@ Scene read_scene(Reader& r) {
   r.pod(s.min_strain);
   { const bool has = r.pod<bool>(); const double v = r.pod<double>(); if (has) s.target_error = v; }
   { const bool has = r.pod<bool>(); const double v = r.pod<double>(); if (has) s.dt = v; }
+  { const bool has = r.pod<bool>(); const double v = r.pod<double>(); if (has) s.dt_stretch = v; }
   s.integrator = static_cast<IntegratorKind>(r.pod<int>());
   r.pod(s.rotation);
   { const bool has = r.pod<bool>(); std::string f = r.str(); if (has) s.init_file = f; }
@@ -66,10 +68,14 @@ struct Simulation::Impl {
   bool done = false;
   std::array<double, 2> origin{0, 0};
   long long steps = 0;             // all steps, both phases
+  double elapsed = 0;              // simulated time of all steps, both phases
   long long phase_step = 0;        // steps into the current phase
   long long phase_steps = 0;       // steps of the pre-shear (0 in measurement: open-ended)
   long long steps_per_cycle = 1;
-  double dt = 0;
+  double dt = 0;                   // the step (stretched oscillatory steps: the step at the peak rate)
+  double step_dt = 0;              // the current step's length
+  double dt_ratio = 1;             // the current step's length over the last one's
+  std::optional<StretchedSteps> stretched;   // os with a step stretch above 1: the cycle's steps
   long long step_in_cycle = 0;
   int max_cycles = 0;
   CycleAccumulator acc;
@@ -89,7 +95,24 @@ struct Simulation::Impl {
   double wall() const { return wall_prior + std::chrono::duration<double>(Clock::now() - session_start).count(); }
 
   StepContext context() {
-    return StepContext{state, forces, neighbours, *protocol, origin, dt, steps, scene.density()};
+    return StepContext{state, forces, neighbours, *protocol, origin, step_dt, steps, scene.density(), dt_ratio};
+  }
+
+  // The steps of the measured cycles: stretched near the reversals (os with a stretch above 1,
+  // StretchedSteps) or fixed; steps_per_cycle is set.
+  void set_cycle_steps() {
+    stretched.reset();
+    if (!preshear && scene.step_stretch() > 1.0) stretched.emplace(scene.step_stretch(), scene.omega(), steps_per_cycle);
+  }
+  // The length of the next step (step_in_cycle of the cycle) and its ratio to the last one's.
+  void next_step_length() {
+    if (!stretched) {
+      step_dt = dt;
+      dt_ratio = 1.0;
+      return;
+    }
+    step_dt = stretched->dt(step_in_cycle);
+    dt_ratio = step_in_cycle > 0 ? step_dt / stretched->dt(step_in_cycle - 1) : 1.0;
   }
 
   void begin_preshear() {
@@ -102,7 +125,9 @@ struct Simulation::Impl {
     phase_step = 0;
     origin = state.strain;
     state.time = 0;
+    set_cycle_steps();
     if (phase_steps == 0) { begin_measurement(); return; }
+    next_step_length();
     auto ctx = context();
     integrator->start(ctx);
   }
@@ -111,8 +136,15 @@ struct Simulation::Impl {
     preshear = false;
     protocol.emplace(scene, false);
     const double T = scene.cycle_period();
-    steps_per_cycle = static_cast<long long>(std::ceil(T / scene.time_step() - 1e-9));
-    dt = T / steps_per_cycle;
+    if (scene.step_stretch() > 1.0) {
+      // Stretched steps: dt is the step at the peak rate, the others are longer.
+      dt = scene.time_step();
+      steps_per_cycle = StretchedSteps::count(scene.step_stretch(), scene.omega(), dt);
+    } else {
+      steps_per_cycle = static_cast<long long>(std::ceil(T / scene.time_step() - 1e-9));
+      dt = T / steps_per_cycle;
+    }
+    set_cycle_steps();
     phase_step = 0;
     step_in_cycle = 0;
     origin = state.strain;
@@ -121,6 +153,7 @@ struct Simulation::Impl {
     acc = accumulator_for(scene);
     snapshots.clear();
     snapshots.push_back(stroboscopic());
+    next_step_length();
     auto ctx = context();
     integrator->start(ctx);
   }
@@ -133,15 +166,17 @@ struct Simulation::Impl {
   }
 
   void one_step() {
+    next_step_length();
     auto ctx = context();
     const StepStress st = integrator->step(ctx);
     ++steps;
+    elapsed += step_dt;
     ++phase_step;
     if (preshear) return;
     const ShearState sh = protocol->at(state.time - st.lag);
     const Mat3 hydro = st.lubrication + imposed_stress(sh, scene.phi);
     const double z = 2.0 * st.contacts / state.size();
-    acc.add(hydro, st.contact, sh, z, dt);
+    acc.add(hydro, st.contact, sh, z, step_dt);
     ++step_in_cycle;
     if (series && steps % series_every == 0) {
       const Mat3 tot = hydro + st.contact;
@@ -240,6 +275,7 @@ const std::vector<CycleRecord>& Simulation::cycles() const { return impl_->cycle
 long long Simulation::steps() const { return impl_->steps; }
 double Simulation::wall_seconds() const { return impl_->wall(); }
 double Simulation::time_step() const { return impl_->dt; }
+double Simulation::elapsed_time() const { return impl_->elapsed; }
 
 void Simulation::halve_time_step() {
   Impl& m = *impl_;
@@ -252,6 +288,8 @@ void Simulation::halve_time_step() {
     m.steps_per_cycle *= 2;
     m.step_in_cycle *= 2;
   }
+  m.set_cycle_steps();   // stretched steps: twice as many, each boundary where it was
+  m.next_step_length();
   auto ctx = m.context();
   m.integrator->start(ctx);
 }
@@ -334,6 +372,7 @@ std::string Simulation::save() const {
   w.pod<std::uint64_t>(m.snapshots.size());
   for (const auto& snap : m.snapshots) w.vec3s(snap);
   w.pod(m.wall());
+  w.pod(m.elapsed);
   m.integrator->save(w);
   return std::move(w.bytes());
 }
@@ -370,6 +409,7 @@ Simulation Simulation::load(const std::string& bytes) {
   m.snapshots.resize(nsnap);
   for (auto& snap : m.snapshots) r.vec3s(snap);
   r.pod(m.wall_prior);
+  r.pod(m.elapsed);
   m.session_start = Clock::now();
   m.protocol.emplace(scene, m.preshear);
   if (!m.preshear) {
@@ -377,6 +417,8 @@ Simulation Simulation::load(const std::string& bytes) {
     m.acc = accumulator_for(scene);
     m.acc.sums = sums;
   }
+  m.set_cycle_steps();
+  m.next_step_length();
   m.neighbours.update(m.state, true);
   m.neighbours.load_springs(m.state.springs);
   m.integrator->load(r);

@@ -48,7 +48,9 @@ class Simulation {
   // Returns false when already finished.
   bool advance(double wall_budget_seconds);
   bool finished() const;
-  double time_step() const;            // dt in use (the scene's, adjusted to whole steps per cycle)
+  double time_step() const;            // dt in use (the scene's, adjusted to whole steps per cycle;
+                                       // stretched oscillatory steps: the step at the peak rate)
+  double elapsed_time() const;         // simulated time of all steps so far, both phases
   // Continues from the current state with half the time step (every phase boundary and cycle end
   // stays where it was: each remaining step becomes two). The scene records the new dt, so a
   // checkpoint written afterwards resumes with it. Used to retry an unstable run.

@@ -1,5 +1,7 @@
 #include "sweep/cost_model.hpp"
 
+#include "engine/protocol.hpp"
+
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -49,16 +51,26 @@ double solve_factor(const Scene& s) {
   return std::sqrt(s.time_step() / default_time_step(frictional));
 }
 
+// Stretched oscillatory steps (StretchedSteps) are longer near the reversals, and the solve takes
+// more iterations on a longer step: at a stretch of 2 the paper-length run (OS gamma0 1, phi 0.5,
+// mu 0.5) took 186.6 against 162.1 us per step with fixed steps, the two run side by side (5.49
+// against 4.17 iterations), 1.15 times (one cycle of its sheared state, alternating runs: 1.13);
+// linear in the stretch between.
+double stretch_factor(const Scene& s) { return 1.0 + 0.15 * (s.step_stretch() - 1.0); }
+
 }  // namespace
 
 double CostModel::step_seconds(const Scene& s) const {
   return 1e-6 * us_per_particle_step * s.particles * density_factor(s) *
-         integrator_factor[static_cast<int>(s.integrator)] * solve_factor(s) * protocol_factor(s);
+         integrator_factor[static_cast<int>(s.integrator)] * solve_factor(s) * protocol_factor(s) * stretch_factor(s);
 }
 
 double CostModel::seconds(const Scene& s, double strain) const {
-  // Strain accumulates at gdot in SS, RS and RRS; in OS at the mean of |gdot0 cos(wt)|, 2/pi of gdot0.
-  const double accumulation = s.protocol == Protocol::oscillatory ? 2.0 / defaults::pi : 1.0;
+  // Strain accumulates at gdot in SS, RS and RRS; in OS at the mean of |gdot0 cos(wt)|, 2/pi of gdot0,
+  // with fixed steps, and stretched steps (StretchedSteps) take step_fraction of those.
+  double accumulation = 1.0;
+  if (s.protocol == Protocol::oscillatory)
+    accumulation = 2.0 / defaults::pi / (s.step_stretch() > 1.0 ? StretchedSteps::step_fraction(s.step_stretch()) : 1.0);
   const double steps = strain / (accumulation * s.shear_rate * s.time_step());
   return steps * step_seconds(s);
 }

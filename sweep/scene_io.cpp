@@ -145,6 +145,7 @@ const std::vector<Field>& fields() {
       real("min_strain", &Scene::min_strain, non_negative),
       optional_real("target_error", &Scene::target_error, {0, 1, true, true}),
       optional_real("dt", &Scene::dt, positive),
+      optional_real("dt_stretch", &Scene::dt_stretch, {1, 4}),
       enumeration("integrator", &Scene::integrator, &integrator_from_string),
       boolean("rotation", &Scene::rotation),
       optional_text("init_file", &Scene::init_file),
@@ -235,6 +236,7 @@ nlohmann::json canonical_params(const Scene& s) {
   j["gamma0"] = s.protocol == Protocol::steady ? json(nullptr) : json(s.gamma0);
   j["theta0"] = s.protocol == Protocol::reversible_rotary ? json(s.theta0_value()) : json(nullptr);
   j["dt"] = s.time_step();
+  j["dt_stretch"] = s.protocol == Protocol::oscillatory ? json(s.step_stretch()) : json(nullptr);
   canonicalise_numbers(j);
   return j;
 }
@@ -277,7 +279,7 @@ std::string run_key(const Scene& s) {
 
 std::string preshear_key(const Scene& s) {
   json params = canonical_params(s);
-  for (const char* measurement_only : {"protocol", "gamma0", "theta0", "strain", "min_strain", "target_error"})
+  for (const char* measurement_only : {"protocol", "gamma0", "theta0", "strain", "min_strain", "target_error", "dt_stretch"})
     params.erase(measurement_only);
   const json keyed = {{"model", std::string(model_version)}, {"preshear", params}};
   return hash_hex(canonical_text(keyed));

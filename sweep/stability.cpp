@@ -32,8 +32,9 @@ std::vector<StabilityCase> stability_cases(bool full) {
   { auto c = base("St = 1 (explicit)", IntegratorKind::explicit_verlet); c.scene.stokes = 1.0; v.push_back(c); }
   { auto c = base("St = 0 (inertialess)", IntegratorKind::inertialess); c.scene.stokes = 0.0; v.push_back(c); }
   {
-    // The largest default dt is the implicit one without friction: the explicit scheme must
-    // refuse it cleanly, and the implicit ones take it with friction too.
+    // The largest default dt is the implicit one without friction (its oscillatory steps stretch
+    // to twice it at the reversals): the explicit scheme must refuse it cleanly, and the implicit
+    // ones take it with friction too.
     Scene implicit_scene = base("x").scene;
     implicit_scene.mu = 0.0;
     const double dt = default_time_step(implicit_scene);
@@ -67,7 +68,7 @@ StabilityOutcome run_stability_case(const StabilityCase& c, double seconds) {
       if (!s.pos[i].allFinite() || !s.vel[i].allFinite() || !s.spin[i].allFinite())
         throw InstabilityError("non-finite state of particle " + std::to_string(i) + " at step " + std::to_string(sim.steps()));
     o.steps = sim.steps();
-    o.strain = static_cast<double>(sim.steps()) * sim.time_step() * c.scene.shear_rate;
+    o.strain = sim.elapsed_time() * c.scene.shear_rate;   // time at the peak rate (stretched steps vary)
     o.wall_seconds = sim.wall_seconds();
     if (!sim.cycles().empty()) {
       o.eta_star = sim.cycles().back().eta_star.total;

@@ -3,11 +3,14 @@
 // input is refused with a message naming the field, by the engine and by `shearfarm run`.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <string>
 #include <vector>
 
+#include "engine/protocol.hpp"
 #include "engine/reduction.hpp"
 #include "engine/scene.hpp"
 #include "engine/simulation.hpp"
@@ -232,6 +235,86 @@ TEST_CASE("halving the time step mid-run keeps the cycle ends and resumes exactl
   check_same_run(x, b);
 }
 
+TEST_CASE("stretched oscillatory steps tile the cycle, bound the strain per step and halve exactly",
+          "[engine][determinism][dt]") {
+  const double omega = 0.01, dt0 = 0.0189, gamma0 = 1.0;   // the paper's rate: gdot = gamma0 omega
+  for (const double c : {1.0, 1.5, 2.0, 4.0}) {
+    INFO("stretch " << c);
+    const long long K = StretchedSteps::count(c, omega, dt0);
+    const StretchedSteps st(c, omega, K);
+    // The count is the fraction (2/pi) Q of the fixed steps', rounded up.
+    CHECK(std::abs(K - StretchedSteps::step_fraction(c) * 2 * defaults::pi / (omega * dt0)) <= 1.0);
+    CHECK(st.phase(0) == 0.0);
+    CHECK(st.phase(K) == 2 * defaults::pi);
+    double time = 0, max_dt = 0, max_strain = 0, min_strain = 1e9;
+    bool increasing = true;
+    for (long long k = 0; k < K; ++k) {
+      const double a = st.phase(k), b = st.phase(k + 1);
+      increasing = increasing && b > a;
+      time += st.dt(k);
+      max_dt = std::max(max_dt, st.dt(k));
+      // The step's strain increment (gamma = gamma0 sin theta, |increment| within a monotone part).
+      const double strain = gamma0 * std::abs(std::sin(b) - std::sin(a));
+      max_strain = std::max(max_strain, strain);
+      if (std::abs(std::cos(a)) > 1.0 / c && std::abs(std::cos(b)) > 1.0 / c && std::cos(a) * std::cos(b) > 0)
+        min_strain = std::min(min_strain, strain);
+    }
+    CHECK(increasing);
+    CHECK(time == Approx(2 * defaults::pi / omega).epsilon(1e-12));
+    // No step moves the flow more than the step dt0 at the peak rate, and none is longer than c dt0;
+    // where the rate is above 1/c of its peak every step has that same strain increment.
+    CHECK(max_strain <= gamma0 * omega * dt0 * (1 + 1e-9));
+    CHECK(max_dt <= c * dt0 * (1 + 1e-9));
+    if (c > 1) {
+      CHECK(max_dt == Approx(c * dt0).epsilon(0.01));
+      CHECK(min_strain == Approx(max_strain).epsilon(1e-6));
+    }
+    // Twice the steps (a halving) put every old boundary where it was.
+    const StretchedSteps twice(c, omega, 2 * K);
+    for (long long k = 0; k <= K; k += K / 7 + 1) CHECK(twice.phase(2 * k) == Approx(st.phase(k)).margin(1e-12));
+  }
+  // c = 1 gives equal steps.
+  const StretchedSteps equal(1.0, omega, 1000);
+  CHECK(equal.phase(250) == Approx(0.5 * defaults::pi).epsilon(1e-12));
+  CHECK(equal.dt(10) == Approx(equal.dt(600)).epsilon(1e-9));
+}
+
+TEST_CASE("implicit oscillatory steps stretch near the reversals, and halve mid-cycle exactly", "[engine][determinism][dt]") {
+  Scene sc = small_scene(IntegratorKind::implicit);
+  REQUIRE(sc.step_stretch() == defaults::dt_stretch_implicit);
+  Scene fixed = sc;
+  fixed.dt_stretch = 1.0;
+  Simulation x(sc), f(fixed);
+  x.run_preshear();
+  f.run_preshear();
+  const long long pre = x.steps();   // the pre-shear (steady) takes fixed steps
+  CHECK(f.steps() == pre);
+  REQUIRE(x.advance_cycle());
+  REQUIRE(f.advance_cycle());
+  // The step at the peak rate is the default; the cycle takes (2/pi) Q of the fixed steps.
+  CHECK(x.time_step() == sc.time_step());
+  const long long per_cycle_x = x.steps() - pre, per_cycle_f = f.steps() - pre;
+  CHECK(per_cycle_x == StretchedSteps::count(sc.step_stretch(), sc.omega(), sc.time_step()));
+  CHECK(static_cast<double>(per_cycle_x) / per_cycle_f ==
+        Approx(StretchedSteps::step_fraction(defaults::dt_stretch_implicit)).epsilon(1e-3));
+  CHECK(std::abs(x.state().time - sc.cycle_period()) < 1e-9 * sc.cycle_period());
+  // The same physics: one cycle from the same pre-shear state, at phi 0.4 with friction.
+  CHECK(x.cycles()[0].eta_star.total == Approx(f.cycles()[0].eta_star.total).epsilon(0.02));
+  // Halved in the middle of the second cycle: it still ends at 2 T, and a save continues exactly.
+  x.advance(0.0);
+  REQUIRE(x.cycles().size() == 1);
+  const long long before = x.steps();
+  x.halve_time_step();
+  const std::string saved = x.save();
+  finish(x);
+  REQUIRE(x.cycles().size() == 2);
+  CHECK(x.steps() - before == 2 * (2 * per_cycle_x + pre - before));
+  CHECK(std::abs(x.state().time - 2 * sc.cycle_period()) < 1e-9 * sc.cycle_period());
+  Simulation b = Simulation::load(saved);
+  finish(b);
+  check_same_run(x, b);
+}
+
 namespace {
 
 // The InputError message must name the offending field.
@@ -278,6 +361,17 @@ TEST_CASE("Scene::validate refuses bad input with an InputError naming the field
   s = Scene{};
   s.dt = -1e-3;
   check_refused(s, "dt");
+  s = Scene{};
+  s.dt_stretch = 0.5;
+  check_refused(s, "dt_stretch");
+  s.dt_stretch = 5.0;
+  check_refused(s, "dt_stretch");
+  s = Scene{};
+  s.integrator = IntegratorKind::explicit_verlet;
+  s.dt_stretch = 2.0;   // the explicit step is set by the lubrication, not the rate
+  check_refused(s, "dt_stretch");
+  s.dt_stretch = 1.0;
+  CHECK_NOTHROW(s.validate());
   // Unknown names.
   try {
     protocol_from_string("xx");

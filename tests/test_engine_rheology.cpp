@@ -51,6 +51,32 @@ TEST_CASE("OS: eta' and eta'' are the first Fourier harmonic of sigma_yz", "[rhe
   CHECK(c.eta_star.hydro + c.eta_star.contact == Approx(c.eta_star.total).epsilon(1e-12));
 }
 
+TEST_CASE("OS on stretched steps: the Fourier estimate at the steps' mid-points, weighted by their lengths", "[rheology]") {
+  // The implicit scheme's oscillatory steps (StretchedSteps, twice as long near the reversals):
+  // each step's stress stands for its mid-point. The mid-point rule on uneven steps is no longer
+  // exact for harmonics, but second order: its error is of order (c 2 pi / K)^2 / 24 = 4e-5 of the
+  // moduli here (K = 2000 steps, c = 2), 1e-4 with margin; uniform steps give 1e-12 (above).
+  const Scene sc = scene_of(Protocol::oscillatory);
+  const ShearProtocol proto(sc, false);
+  const double w = sc.omega(), g0 = sc.gamma0;
+  const StretchedSteps steps(2.0, w, samples);
+  const double G = 3.5, eta1 = 12.25;
+  CycleAccumulator acc(sc.protocol, g0, w, sc.shear_rate);
+  for (int k = 0; k < samples; ++k) {
+    const double dt = steps.dt(k), t = 0.5 * (steps.phase(k) + steps.phase(k + 1)) / w;
+    const ShearState sh = proto.at(t);
+    const double s = g0 * (G * std::sin(w * t) + w * eta1 * std::cos(w * t)) + 0.3 * std::sin(2 * w * t) +
+                     0.2 * std::cos(3 * w * t) + 0.1;
+    Mat3 hydro = Mat3::Zero(), contact = Mat3::Zero();
+    hydro(1, 2) = hydro(2, 1) = s;
+    acc.add(hydro, contact, sh, 0.0, dt);
+  }
+  const CycleRecord c = acc.finish();
+  CHECK(c.eta_prime.total == Approx(eta1).epsilon(1e-4));
+  CHECK(c.eta_dprime.total == Approx(G / w).epsilon(1e-4));
+  CHECK(c.eta_prime.total != Approx(eta1).epsilon(1e-12));   // uneven steps: not exact (the check above is not vacuous)
+}
+
 TEST_CASE("OS with noise: the Fourier estimate stays within the noise's standard error", "[rheology]") {
   const Scene sc = scene_of(Protocol::oscillatory);
   const ShearProtocol proto(sc, false);

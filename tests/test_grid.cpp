@@ -6,6 +6,7 @@
 #include <set>
 #include <string>
 
+#include "engine/protocol.hpp"
 #include "sweep/cost_model.hpp"
 #include "sweep/grid.hpp"
 #include "sweep/scene_io.hpp"
@@ -220,6 +221,7 @@ TEST_CASE("run keys: canonical floats, irrelevant parameters ignored, every phys
     else if (key == "integrator") changed[key] = "inertialess";
     else if (key == "target_error") changed[key] = 0.01;
     else if (key == "dt") changed[key] = 1e-3;
+    else if (key == "dt_stretch") changed[key] = 1.5;
     else if (key == "init_file") changed[key] = "start.txt";
     INFO(key);
     CHECK(run_key(scene_from_json(changed)) != run_key(Scene{}));
@@ -286,6 +288,7 @@ TEST_CASE("the cost model takes a pre-shear as steady shear, whatever the run's 
   os.protocol = Protocol::oscillatory;
   os.gamma0 = 1;
   os.preshear_strain = 40;
+  os.dt_stretch = 1.0;   // fixed steps (the stretched ones: below)
   Scene rs = os;
   rs.protocol = Protocol::rotary;
   Scene ss = os;
@@ -301,6 +304,7 @@ TEST_CASE("the cost model costs a rotary step above an oscillatory one, more so 
   const CostModel cost;
   Scene os;
   os.protocol = Protocol::oscillatory;
+  os.dt_stretch = 1.0;   // fixed steps (the stretched ones: below)
   Scene rs = os, rrs = os, ss = os;
   rs.protocol = Protocol::rotary;
   rrs.protocol = Protocol::reversible_rotary;
@@ -317,4 +321,29 @@ TEST_CASE("the cost model costs a rotary step above an oscillatory one, more so 
   os.gamma0 = rs.gamma0 = std::sqrt(0.1);   // halfway in log between 0.1 and 1
   CHECK(cost.step_seconds(rs) == Approx(1.16 * cost.step_seconds(os)));
   CHECK(cost.step_seconds(ss) == Approx(cost.step_seconds(os)));
+}
+
+TEST_CASE("the cost model takes stretched oscillatory steps: fewer, each a little dearer", "[grid]") {
+  const CostModel cost;
+  Scene os;
+  os.protocol = Protocol::oscillatory;
+  os.gamma0 = 1;
+  REQUIRE(os.step_stretch() == 2.0);   // the implicit default
+  Scene fixed = os;
+  fixed.dt_stretch = 1.0;
+  // (2/pi) Q = 0.718 of the fixed steps at a stretch of 2, each 1.15 times as dear.
+  CHECK(StretchedSteps::step_fraction(2.0) == Approx(0.718).epsilon(1e-3));
+  CHECK(cost.step_seconds(os) == Approx(1.15 * cost.step_seconds(fixed)));
+  CHECK(cost.seconds(os, 300) == Approx(StretchedSteps::step_fraction(2.0) * 1.15 * cost.seconds(fixed, 300)));
+  // The pre-shear is steady shear: not stretched; other protocols and the explicit scheme never are.
+  CHECK(cost.preshear_seconds(os) == Approx(cost.preshear_seconds(fixed)));
+  Scene rs = os;
+  rs.protocol = Protocol::rotary;
+  Scene rs_fixed = rs;
+  rs_fixed.dt_stretch = 1.0;
+  CHECK(cost.seconds(rs, 300) == Approx(cost.seconds(rs_fixed, 300)));
+  Scene ex = fixed;
+  ex.integrator = IntegratorKind::explicit_verlet;
+  ex.dt_stretch.reset();
+  CHECK(ex.step_stretch() == 1.0);
 }
