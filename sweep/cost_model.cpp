@@ -1,6 +1,7 @@
 #include "sweep/cost_model.hpp"
 
 #include "engine/protocol.hpp"
+#include "engine/statistics.hpp"
 
 #include <algorithm>
 #include <array>
@@ -77,8 +78,11 @@ double CostModel::seconds(const Scene& s, double strain) const {
 
 double CostModel::expected_strain(const Scene& s) const {
   if (!s.target_error || s.min_strain >= s.strain) return s.strain;
-  constexpr double cycles_for_an_error = 16;
-  return s.min_strain / s.strain_per_cycle() >= cycles_for_an_error ? s.min_strain : s.strain;
+  // The first cycle end at or after the minimum strain with an error (batch means need
+  // min_batch_samples cycles; below MSER's 4 batches of 5 no transient is discarded).
+  const double per_cycle = s.strain_per_cycle();
+  const double cycles = std::max(std::ceil(s.min_strain / per_cycle - 1e-9), static_cast<double>(min_batch_samples));
+  return std::min(s.strain, cycles * per_cycle);
 }
 
 }  // namespace shearfarm

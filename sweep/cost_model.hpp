@@ -17,11 +17,13 @@ struct CostModel {
   double step_seconds(const Scene& s) const;
   // Seconds to simulate `strain` strain units of this scene.
   double seconds(const Scene& s, double strain) const;
-  // The measured strain a run is expected to take. With a target error it may stop from its
-  // minimum strain on, and is expected to there when that leaves at least 16 cycles (batch means
-  // give an error from 8 steady cycles; as many again for a transient), since the target is then
-  // usually met (a paper-length run, OS gamma0 1, phi 0.5, mu 0.5: eta* +- 0.6% at 300 strain,
-  // against the paper grid's 2%); otherwise, and without a target, at its maximum strain.
+  // The measured strain a run is expected to take. With a target error it may stop at the first
+  // cycle end from its minimum strain on that has an error (batch means give one from 8 cycles;
+  // below 20 no transient is discarded), and is expected to there, since the target is then
+  // usually met: the paper-length run (OS gamma0 1, phi 0.5, mu 0.5) has eta* +- 0.6% at 300
+  // strain, and OS gamma0 10 at phi 0.55, mu 0.5 (the paper grid's densest scene at its largest
+  // amplitude) stopped at 8 cycles, 320 strain, with +- 0.9%, against the grid's 2%. Without a
+  // target, at its maximum strain.
   double expected_strain(const Scene& s) const;
   double measured_seconds(const Scene& s) const { return seconds(s, expected_strain(s)); }
   // The pre-shear is steady shear whatever the scene's protocol (its strain accumulates at gdot).
