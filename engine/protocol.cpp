@@ -61,30 +61,23 @@ ShearState ShearProtocol::at(double t, double before, double after) const {
   return s;
 }
 
-namespace {
-struct StretchShape {
-  double theta_star, sin_star, q;
-  explicit StretchShape(double c)
-      : theta_star(std::acos(1.0 / c)), sin_star(std::sin(theta_star)), q(sin_star + (0.5 * defaults::pi - theta_star) / c) {}
-};
-}  // namespace
+StretchedSteps::Shape::Shape(double stretch)
+    : c(stretch),
+      theta_star(std::acos(1.0 / stretch)),
+      sin_star(std::sin(theta_star)),
+      q(sin_star + (0.5 * defaults::pi - theta_star) / stretch) {}
 
 StretchedSteps::StretchedSteps(double stretch, double omega, long long steps_per_cycle)
-    : c_(stretch), omega_(omega), steps_(steps_per_cycle) {
-  const StretchShape shape(stretch);
-  theta_star_ = shape.theta_star;
-  sin_star_ = shape.sin_star;
-  q_ = shape.q;
-}
+    : shape_(stretch), omega_(omega), steps_(steps_per_cycle) {}
 
 long long StretchedSteps::count(double stretch, double omega, double dt) {
-  return std::max<long long>(1, static_cast<long long>(std::ceil(4.0 * StretchShape(stretch).q / (omega * dt) - 1e-9)));
+  return std::max<long long>(1, static_cast<long long>(std::ceil(4.0 * Shape(stretch).q / (omega * dt) - 1e-9)));
 }
 
-double StretchedSteps::step_fraction(double stretch) { return 2.0 / defaults::pi * StretchShape(stretch).q; }
+double StretchedSteps::step_fraction(double stretch) { return 2.0 / defaults::pi * Shape(stretch).q; }
 
 double StretchedSteps::quarter(double r) const {
-  return r <= sin_star_ ? std::asin(std::min(r, 1.0)) : theta_star_ + c_ * (r - sin_star_);
+  return r <= shape_.sin_star ? std::asin(std::min(r, 1.0)) : shape_.theta_star + shape_.c * (r - shape_.sin_star);
 }
 
 double StretchedSteps::phase(long long k) const {
@@ -93,14 +86,15 @@ double StretchedSteps::phase(long long k) const {
   if (k >= steps_) return 2.0 * pi;
   // S at the step boundary, its quarter of the cycle and the remainder within it; g is symmetric
   // about pi/2 and pi, so each quarter is the first one, mirrored or shifted.
-  const double S = 4.0 * q_ * static_cast<double>(k) / static_cast<double>(steps_);
-  const int quarter_index = std::min(3, static_cast<int>(S / q_));
-  const double r = S - quarter_index * q_;
+  const double q = shape_.q;
+  const double S = 4.0 * q * static_cast<double>(k) / static_cast<double>(steps_);
+  const int quarter_index = std::min(3, static_cast<int>(S / q));
+  const double r = S - quarter_index * q;
   switch (quarter_index) {
     case 0: return quarter(r);
-    case 1: return pi - quarter(q_ - r);
+    case 1: return pi - quarter(q - r);
     case 2: return pi + quarter(r);
-    default: return 2.0 * pi - quarter(q_ - r);
+    default: return 2.0 * pi - quarter(q - r);
   }
 }
 

@@ -56,8 +56,14 @@ class StretchedSteps {
   static double step_fraction(double stretch);
 
  private:
+  // The stretch's shape: theta*, sin theta* and Q.
+  struct Shape {
+    double c, theta_star, sin_star, q;
+    explicit Shape(double stretch);
+  };
   double quarter(double r) const;   // theta in [0, pi/2] where S(theta) = r
-  double c_, omega_, theta_star_, sin_star_, q_;
+  Shape shape_;
+  double omega_;
   long long steps_;
 };
 
