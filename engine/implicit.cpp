@@ -139,6 +139,8 @@ class Implicit final : public Integrator {
                              std::to_string(s.strain[0]) + ", " + std::to_string(s.strain[1]) + ")");
 
     solve(ctx);
+    if (rot) pair_stress<true>(sh1, w_inf, guess_);
+    else pair_stress<false>(sh1, w_inf, guess_);
 
     // Advance positions: exact affine strain increment plus the non-affine motion.
     dx_.resize(n);
@@ -566,8 +568,8 @@ class Implicit final : public Integrator {
   }
 
   // One pass for the solve's start: the force of the imposed relative motion of each pair on its
-  // total resistance into the right-hand side (its stress starts pair_stress_), and y = A x at the
-  // warm start x (its stress added), with the pairs' data read once for both.
+  // total resistance into the right-hand side, and y = A x at the warm start x, with the pairs'
+  // data read once for both.
   template <bool Rotation>
   void imposed_and_start(const ShearState& sh1, const Vec3& w_inf, const Eigen::VectorXd& x, Eigen::VectorXd& y) {
     double* bp = b_.data();
@@ -586,16 +588,37 @@ class Implicit final : public Integrator {
           scatter_block<Rotation, +1>(bs[0], m0, nb, bp);
           scatter_block<Rotation, -1>(bs[1], m0, nb, yp);
         },
-        {&lanes_, &lanes_start_});
+        {nullptr, nullptr});
+  }
+
+  // The pairs' stress of the new velocities on the total resistance, sum of F r^T over the pairs
+  // for their relative velocity and spins at the solution x plus the imposed relative motion (as
+  // imposed_and_start gives them): one pass over the pairs after the solve, so that the solve's
+  // passes carry no stress.
+  template <bool Rotation>
+  void pair_stress(const ShearState& sh1, const Vec3& w_inf, const Eigen::VectorXd& x) {
+    const double* xp = x.data();
+    const double rate[2] = {sh1.rate[0], sh1.rate[1]};
+    const double spin[3] = {w_inf.x(), w_inf.y(), w_inf.z()};
+    over_blocks<Rotation, 1>(
+        couplings_.total,
+        [&](Blocks& bs, std::size_t m0, int nb) { prepare_x<Rotation>(bs[0], m0, nb, xp); },
+        [&](auto, const OperatorBlock& b, int k, std::size_t m, double* v, double* wi, double* wj) {
+          x_velocities<Rotation>(b, k, m, xp, v, wi, wj);
+          double vi[3], wii[3], wji[3];
+          imposed_velocities<Rotation>(m, rate, spin, vi, wii, wji);
+          for (int a = 0; a < 3; ++a) v[a] += vi[a];
+          if constexpr (Rotation)
+            for (int a = 0; a < 3; ++a) wi[a] += wii[a], wj[a] += wji[a];
+        },
+        [](const Blocks&, std::size_t, int) {}, {&lanes_});
     pair_stress_ = lanes_.take();
-    pair_stress_ += lanes_start_.take();
   }
 
   // The stresses of the new velocities on the configuration they were solved on, and the
   // tangential springs' advance with the new contact-point slip. The pairs' stress on the total
-  // resistance is linear in the velocities, so the passes that solved for them summed it
-  // (pair_stress_: the imposed motion's, the warm start's and alpha times each search direction's);
-  // the springs' implicit increment, from the contacts alone, moves from it to the contact stress.
+  // resistance (pair_stress_, from pair_stress after the solve) includes the springs' implicit
+  // increment; that part, from the contacts alone, moves from it to the contact stress.
   template <bool Rotation>
   void stress_and_springs(StepContext& ctx, const ShearState& sh1, const Vec3& w_inf, Mat3& sl, Mat3& sc) {
     const State& s = ctx.state;
@@ -702,13 +725,11 @@ class Implicit final : public Integrator {
     // carrying the previous step's velocity (an exact block-diagonal system is solved by one).
     for (iterations_ = 0; iterations_ < max_iterations_; ++iterations_, ++total_iterations_) {
       if (iterations_ > 0 && norm(r_) <= tolerance_ * bnorm) return;
-      apply_operator(ctx.forces.rotation(), p_, ax_, &lanes_);
-      const Mat3 sp = lanes_.take();
+      apply_operator(ctx.forces.rotation(), p_, ax_, nullptr);
       const double pap = dot(p_, ax_);
       if (!(pap > 0)) break;
       const double alpha = rz / pap;
       x.noalias() += alpha * p_;
-      pair_stress_ += alpha * sp;
       r_.noalias() -= alpha * ax_;
       precondition(r_, z_);
       const double rz_new = dot(r_, z_);
@@ -792,7 +813,7 @@ class Implicit final : public Integrator {
   Couplings couplings_;
   std::vector<int> contact_pairs_;   // the pairs with a spring record, in pair order
   mutable Blocks op_;
-  StressLanes lanes_, lanes_start_;
+  StressLanes lanes_;
   Mat3 pair_stress_ = Mat3::Zero();   // sum of F r^T of the new velocities on the total resistance
   Eigen::VectorXd guess_, previous_, extrapolated_, b_, r_, z_, p_, ax_;
   std::vector<Vec3> dx_;
