@@ -536,6 +536,25 @@ class Implicit final : public Integrator {
         rows[2] = _mm256_extractf128_pd(u0, 1);
         rows[3] = _mm256_extractf128_pd(u1, 1);
       };
+      // The row of the pairs' first particle i stays in registers while i repeats (the pairs are
+      // sorted by i, and their second particles j > i never touch it): its sums are those of
+      // updating it in memory pair by pair, without each update waiting on the last one's store.
+      int cur = -1;
+      __m256d acc4 = _mm256_setzero_pd();
+      __m128d acc2 = _mm_setzero_pd();
+      auto flush = [&] {
+        _mm256_storeu_pd(yp + 6 * cur, acc4);
+        _mm_storeu_pd(yp + 6 * cur + 4, acc2);
+      };
+      auto accumulate = [&](__m256d v4, __m128d v2, auto plus) {
+        if constexpr (decltype(plus)::value) {
+          acc4 = _mm256_add_pd(acc4, v4);
+          acc2 = _mm_add_pd(acc2, v2);
+        } else {
+          acc4 = _mm256_sub_pd(acc4, v4);
+          acc2 = _mm_sub_pd(acc2, v2);
+        }
+      };
       for (; k + 4 <= nb; k += 4) {
         const __m256d fx = _mm256_load_pd(b.fx.data() + k), fy = _mm256_load_pd(b.fy.data() + k),
                       fz = _mm256_load_pd(b.fz.data() + k);
@@ -558,10 +577,18 @@ class Implicit final : public Integrator {
           }
         };
         for (int q = 0; q < 4; ++q) {
-          update(yp + 6 * ci[k + q], ri[q], si[q], std::bool_constant<(Sign > 0)>{});
+          const int i = ci[k + q];
+          if (i != cur) {
+            if (cur >= 0) flush();
+            cur = i;
+            acc4 = _mm256_loadu_pd(yp + 6 * i);
+            acc2 = _mm_loadu_pd(yp + 6 * i + 4);
+          }
+          accumulate(ri[q], si[q], std::bool_constant<(Sign > 0)>{});
           update(yp + 6 * cj[k + q], rj[q], sj[q], std::bool_constant<(Sign < 0)>{});
         }
       }
+      if (cur >= 0) flush();
     }
 #endif
     for (; k < nb; ++k) scatter_forces<Rotation, Sign>(b, k, m0 + k, yp);
