@@ -121,6 +121,7 @@ class Implicit final : public Integrator {
     warm_start(n, ctx.dt_ratio);
     mid_step_geometry(ctx, gx, gy, npairs);
     // The lubrication resistances at the mid-step gaps, and the operator's pairs and diagonal blocks.
+    DiagonalRun run(blocks_);
     for (std::size_t m = 0; m < npairs; ++m) {
       const ResistancePair& p = record_.pairs[m];
       const Resistance lub = Lubrication::resistance_at(*mid_.coef[m], mid_.xi[m], mid_.lg[m]);
@@ -128,8 +129,9 @@ class Implicit final : public Integrator {
       const Resistance total = p.spring >= 0 ? lub + record_.springs[p.spring].stiffness : lub;
       couplings_.set(m, p.i, p.j, total);
       const double nrm[3] = {mid_.nx[m], mid_.ny[m], mid_.nz[m]};
-      add_diagonal(p.i, p.j, nrm, total);
+      run.add(p.i, p.j, nrm, total);
     }
+    run.finish();
     if (rot) imposed_and_start<true>(sh1, w_inf, guess_, ax_);
     else imposed_and_start<false>(sh1, w_inf, guess_, ax_);
     // Invert the translational and rotational diagonal blocks once per step.
@@ -321,38 +323,114 @@ class Implicit final : public Integrator {
   }
   MidStep mid_;
 
-  // The pair's self blocks (its resistance acting on i's and on j's own motion), summed per
-  // particle as the scalars and the symmetric n n^T and vector n they multiply (DiagonalSums).
-  void add_diagonal(int i, int j, const double* n, const Resistance& res) {
-    const double nn[6] = {n[0] * n[0], n[1] * n[1], n[2] * n[2], n[0] * n[1], n[0] * n[2], n[1] * n[2]};
-    DiagonalSums& di = blocks_[i];
-    DiagonalSums& dj = blocks_[j];
-    const double dxy = res.xa - res.ya;
-#if defined(__AVX2__)
-    // The same products and sums, four and two components at a time.
-    const __m256d nn4 = _mm256_loadu_pd(nn);
-    const __m128d nn2 = _mm_loadu_pd(nn + 4);
-    auto add = [&](double* sums, double c) {
-      _mm256_storeu_pd(sums, _mm256_add_pd(_mm256_loadu_pd(sums), _mm256_mul_pd(_mm256_set1_pd(c), nn4)));
-      _mm_storeu_pd(sums + 4, _mm_add_pd(_mm_loadu_pd(sums + 4), _mm_mul_pd(_mm_set1_pd(c), nn2)));
-    };
-    add(di.uu, dxy);
-    add(dj.uu, dxy);
-    add(di.ww, res.yc_ii);
-    add(dj.ww, res.yc_jj);
-#else
-    for (int k = 0; k < 6; ++k) {
-      di.uu[k] += dxy * nn[k];
-      dj.uu[k] += dxy * nn[k];
-      di.ww[k] += res.yc_ii * nn[k];
-      dj.ww[k] += res.yc_jj * nn[k];
+  // A particle's diagonal block from its pairs: u-u: X^A n n + Y^A (I - n n) summed, i.e.
+  // sum (X^A - Y^A) n n + (sum Y^A) I; w-w: (sum Y^C) I - sum Y^C n n (the u-w coupling Y^B is left
+  // out of the preconditioner). Symmetric parts as (xx, yy, zz, xy, xz, yz).
+  struct DiagonalSums {
+    double uu[6] = {}, ww[6] = {}, ya = 0, yc = 0;
+    // The u-u and w-w blocks (translation, rotation: the diagonal mass/dt plus drag), as symmetric
+    // 3x3 (xx, yy, zz, xy, xz, yz) into triples t and t + 1 of six columns of `stride`. Without
+    // rotation the w-w block is the placeholder rotation * I.
+    void matrices(double translation, double rotation, bool rot, double* columns, std::size_t stride,
+                  std::size_t t) const {
+      for (int k = 0; k < 6; ++k) {
+        double u = uu[k], w = rot ? -ww[k] : 0.0;
+        if (k < 3) {
+          u += translation + ya;
+          w += rotation + (rot ? yc : 0.0);
+        }
+        columns[k * stride + t] = u;
+        columns[k * stride + t + 1] = w;
+      }
     }
+  };
+  // The pair's self blocks (its resistance acting on i's and on j's own motion), summed per
+  // particle as the scalars and the symmetric n n^T and vector n they multiply (DiagonalSums), over
+  // pairs in list order. The sums of the pairs' first particle i stay in registers while i
+  // repeats (the list is sorted by i, and the second particles j > i never touch it): the same
+  // additions in the same order as updating it in memory pair by pair, without each one waiting on
+  // the last one's store.
+  class DiagonalRun {
+   public:
+    explicit DiagonalRun(std::vector<DiagonalSums>& blocks) : blocks_(blocks) {}
+    void add(int i, int j, const double* n, const Resistance& res) {
+      if (i != cur_) {
+        finish();
+        cur_ = i;
+        load(blocks_[i]);
+      }
+      const double nn[6] = {n[0] * n[0], n[1] * n[1], n[2] * n[2], n[0] * n[1], n[0] * n[2], n[1] * n[2]};
+      DiagonalSums& dj = blocks_[j];
+      const double dxy = res.xa - res.ya;
+#if defined(__AVX2__)
+      // The same products and sums, four and two components at a time.
+      const __m256d nn4 = _mm256_loadu_pd(nn);
+      const __m128d nn2 = _mm_loadu_pd(nn + 4);
+      auto term4 = [&](double c) { return _mm256_mul_pd(_mm256_set1_pd(c), nn4); };
+      auto term2 = [&](double c) { return _mm_mul_pd(_mm_set1_pd(c), nn2); };
+      auto add_to = [&](double* sums, double c) {
+        _mm256_storeu_pd(sums, _mm256_add_pd(_mm256_loadu_pd(sums), term4(c)));
+        _mm_storeu_pd(sums + 4, _mm_add_pd(_mm_loadu_pd(sums + 4), term2(c)));
+      };
+      uu4_ = _mm256_add_pd(uu4_, term4(dxy));
+      uu2_ = _mm_add_pd(uu2_, term2(dxy));
+      add_to(dj.uu, dxy);
+      ww4_ = _mm256_add_pd(ww4_, term4(res.yc_ii));
+      ww2_ = _mm_add_pd(ww2_, term2(res.yc_ii));
+      add_to(dj.ww, res.yc_jj);
+#else
+      for (int k = 0; k < 6; ++k) {
+        uu_[k] += dxy * nn[k];
+        dj.uu[k] += dxy * nn[k];
+        ww_[k] += res.yc_ii * nn[k];
+        dj.ww[k] += res.yc_jj * nn[k];
+      }
 #endif
-    di.ya += res.ya;
-    dj.ya += res.ya;
-    di.yc += res.yc_ii;
-    dj.yc += res.yc_jj;
-  }
+      ya_ += res.ya;
+      dj.ya += res.ya;
+      yc_ += res.yc_ii;
+      dj.yc += res.yc_jj;
+    }
+    // Stores the current particle's sums.
+    void finish() {
+      if (cur_ < 0) return;
+      DiagonalSums& d = blocks_[cur_];
+#if defined(__AVX2__)
+      _mm256_storeu_pd(d.uu, uu4_);
+      _mm_storeu_pd(d.uu + 4, uu2_);
+      _mm256_storeu_pd(d.ww, ww4_);
+      _mm_storeu_pd(d.ww + 4, ww2_);
+#else
+      for (int k = 0; k < 6; ++k) d.uu[k] = uu_[k], d.ww[k] = ww_[k];
+#endif
+      d.ya = ya_;
+      d.yc = yc_;
+      cur_ = -1;
+    }
+
+   private:
+    void load(const DiagonalSums& d) {
+#if defined(__AVX2__)
+      uu4_ = _mm256_loadu_pd(d.uu);
+      uu2_ = _mm_loadu_pd(d.uu + 4);
+      ww4_ = _mm256_loadu_pd(d.ww);
+      ww2_ = _mm_loadu_pd(d.ww + 4);
+#else
+      for (int k = 0; k < 6; ++k) uu_[k] = d.uu[k], ww_[k] = d.ww[k];
+#endif
+      ya_ = d.ya;
+      yc_ = d.yc;
+    }
+    std::vector<DiagonalSums>& blocks_;
+    int cur_ = -1;
+#if defined(__AVX2__)
+    __m256d uu4_ = _mm256_setzero_pd(), ww4_ = _mm256_setzero_pd();
+    __m128d uu2_ = _mm_setzero_pd(), ww2_ = _mm_setzero_pd();
+#else
+    double uu_[6] = {}, ww_[6] = {};
+#endif
+    double ya_ = 0, yc_ = 0;
+  };
 
   // The pairs' forces in blocks of op_block, on resistances rc at the mid-step normals, for Sets
   // sets of velocities at once (the pairs' indices and resistances read once for all of them):
@@ -780,27 +858,6 @@ class Implicit final : public Integrator {
   long long solves_ = 0, total_iterations_ = 0;
   ForceResult out_;
   ResistanceRecord record_;
-  // A particle's diagonal block from its pairs: u-u: X^A n n + Y^A (I - n n) summed, i.e.
-  // sum (X^A - Y^A) n n + (sum Y^A) I; w-w: (sum Y^C) I - sum Y^C n n (the u-w coupling Y^B is left
-  // out of the preconditioner). Symmetric parts as (xx, yy, zz, xy, xz, yz).
-  struct DiagonalSums {
-    double uu[6] = {}, ww[6] = {}, ya = 0, yc = 0;
-    // The u-u and w-w blocks (translation, rotation: the diagonal mass/dt plus drag), as symmetric
-    // 3x3 (xx, yy, zz, xy, xz, yz) into triples t and t + 1 of six columns of `stride`. Without
-    // rotation the w-w block is the placeholder rotation * I.
-    void matrices(double translation, double rotation, bool rot, double* columns, std::size_t stride,
-                  std::size_t t) const {
-      for (int k = 0; k < 6; ++k) {
-        double u = uu[k], w = rot ? -ww[k] : 0.0;
-        if (k < 3) {
-          u += translation + ya;
-          w += rotation + (rot ? yc : 0.0);
-        }
-        columns[k * stride + t] = u;
-        columns[k * stride + t + 1] = w;
-      }
-    }
-  };
   // The diagonal blocks' inverses (inv_), by their cofactors, in a loop that vectorises across the
   // triples (translation 2i, rotation 2i + 1). Returns the first particle whose block is not
   // positive definite (Sylvester: the leading minors xx, xx yy - xy^2 and the determinant
