@@ -109,6 +109,26 @@ struct Lubrication {
     apply<Rotation>(r, n.data(), v.data(), wi.data(), wj.data(), Fi.data(), Ti.data(), Tj.data());
   }
 
+  // The force alone (F of apply below, by the same operations), for a pass that needs no torques.
+  template <bool Rotation>
+  [[gnu::always_inline]] static inline void force(const Resistance& r, const double* n, const double* v, const double* wi,
+                                                  const double* wj, double* Fi) {
+    auto dot = [](const double* a, const double* b) { return (a[0] * b[0] + a[1] * b[1]) + a[2] * b[2]; };
+    auto cross = [](const double* a, const double* b, double* c) {
+      c[0] = a[1] * b[2] - a[2] * b[1];
+      c[1] = a[2] * b[0] - a[0] * b[2];
+      c[2] = a[0] * b[1] - a[1] * b[0];
+    };
+    const double vn = dot(n, v);
+    for (int a = 0; a < 3; ++a) Fi[a] = -r.xa * vn * n[a] - r.ya * (v[a] - vn * n[a]);
+    if constexpr (Rotation) {
+      double wixn[3], wjxn[3];
+      cross(wi, n, wixn);
+      cross(wj, n, wjxn);
+      for (int a = 0; a < 3; ++a) Fi[a] += r.yb_ii * wixn[a] + r.yb_ji * wjxn[a];
+    }
+  }
+
   // The same on plain arrays of three components, written out component by component so that a
   // loop over pairs vectorises across pairs (Eigen's own packets would prevent it). The order of
   // the operations is that of the vector expressions F = -X^A (v.n) n - Y^A v_t

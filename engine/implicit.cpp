@@ -441,7 +441,8 @@ class Implicit final : public Integrator {
   // their forces and torques from each set's block, in pair order. With stress[s], the pass also
   // sums set s's F r^T (StressLanes).
   using Blocks = std::array<OperatorBlock, 2>;
-  template <bool Rotation, int Sets, class Prepare, class Velocities, class Use>
+  // With Torques false only the forces are computed (for a pass that takes only their stress).
+  template <bool Rotation, int Sets, class Prepare, class Velocities, class Use, bool Torques = true>
   void over_blocks(const ResistanceColumns& rc, Prepare&& prepare, Velocities&& velocities, Use&& use,
                    const std::array<StressLanes*, Sets>& stress) const {
     static_assert(Sets >= 1 && Sets <= 2, "at most two sets of velocities per pass");
@@ -463,9 +464,10 @@ class Implicit final : public Integrator {
           double v[3], wi[3] = {0, 0, 0}, wj[3] = {0, 0, 0};
           velocities(set, static_cast<const OperatorBlock&>(b), k, m0 + k, v, wi, wj);
           double F[3], Ti[3], Tj[3];
-          Lubrication::apply<Rotation>(r, nrm, v, wi, wj, F, Ti, Tj);
+          if constexpr (Torques) Lubrication::apply<Rotation>(r, nrm, v, wi, wj, F, Ti, Tj);
+          else Lubrication::force<Rotation>(r, nrm, v, wi, wj, F);
           b.fx[k] = F[0], b.fy[k] = F[1], b.fz[k] = F[2];
-          if constexpr (Rotation) {
+          if constexpr (Rotation && Torques) {
             b.tix[k] = Ti[0], b.tiy[k] = Ti[1], b.tiz[k] = Ti[2];
             b.tjx[k] = Tj[0], b.tjy[k] = Tj[1], b.tjz[k] = Tj[2];
           }
@@ -705,18 +707,18 @@ class Implicit final : public Integrator {
     const double* xp = x.data();
     const double rate[2] = {sh1.rate[0], sh1.rate[1]};
     const double spin[3] = {w_inf.x(), w_inf.y(), w_inf.z()};
-    over_blocks<Rotation, 1>(
-        couplings_.total,
-        [&](Blocks& bs, std::size_t m0, int nb) { prepare_x<Rotation>(bs[0], m0, nb, xp); },
-        [&](auto, const OperatorBlock& b, int k, std::size_t m, double* v, double* wi, double* wj) {
-          x_velocities<Rotation>(b, k, m, xp, v, wi, wj);
-          double vi[3], wii[3], wji[3];
-          imposed_velocities<Rotation>(m, rate, spin, vi, wii, wji);
-          for (int a = 0; a < 3; ++a) v[a] += vi[a];
-          if constexpr (Rotation)
-            for (int a = 0; a < 3; ++a) wi[a] += wii[a], wj[a] += wji[a];
-        },
-        [](const Blocks&, std::size_t, int) {}, {&lanes_});
+    auto prepare = [&](Blocks& bs, std::size_t m0, int nb) { prepare_x<Rotation>(bs[0], m0, nb, xp); };
+    auto velocities = [&](auto, const OperatorBlock& b, int k, std::size_t m, double* v, double* wi, double* wj) {
+      x_velocities<Rotation>(b, k, m, xp, v, wi, wj);
+      double vi[3], wii[3], wji[3];
+      imposed_velocities<Rotation>(m, rate, spin, vi, wii, wji);
+      for (int a = 0; a < 3; ++a) v[a] += vi[a];
+      if constexpr (Rotation)
+        for (int a = 0; a < 3; ++a) wi[a] += wii[a], wj[a] += wji[a];
+    };
+    auto use = [](const Blocks&, std::size_t, int) {};
+    over_blocks<Rotation, 1, decltype(prepare)&, decltype(velocities)&, decltype(use)&, false>(couplings_.total, prepare,
+                                                                                            velocities, use, {&lanes_});
     pair_stress_ = lanes_.take();
   }
 
