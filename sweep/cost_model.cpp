@@ -12,12 +12,14 @@ namespace {
 
 // Relative cost of a step per integrator (implicit ones solve a linear system every step),
 // against the explicit 39.7 us/step at phi 0.5, mu 0.5, N = 500 (x86-64-v4 build, AMD EPYC of the
-// Zen 5 class), at the steps with friction: the paper-length run (OS gamma0 1, phi 0.5, mu 0.5, a
-// sheared steady state) took 139.2 us per implicit step, 3.5 times (1.00 of the model's estimate;
-// on the machines of earlier versions 237 against 53 us, 4.5); inertialess 3.5-4.9 with friction
-// and 3.3-3.9 without (bench_step, settled random packings, all in one run, phi 0.40-0.55; without
-// friction at its twice longer step, divided by solve_factor's sqrt(2)).
-constexpr std::array<double, 3> integrator_factor = {1.0, 3.5, 4.3};   // explicit, implicit, inertialess
+// Zen 5 class), at the steps with friction. Implicit: the paper-length runs of this version (phi
+// 0.5, mu 0.5, gamma0 1, sheared steady states, one at a time) took 156.5 us per stretched OS step
+// and 160.2 us per RS step, 1.04 and 0.96 of this factor with stretch_factor and protocol_factor
+// below (the version before, 9% dearer per step: the fixed-step OS run 139.2 us, 3.5 times; on the
+// machines of earlier versions 237 against 53 us, 4.5). Inertialess 3.5-4.9 with friction and
+// 3.3-3.9 without (bench_step, settled random packings, all in one run, phi 0.40-0.55, the version
+// before; without friction at its twice longer step, divided by solve_factor's sqrt(2)).
+constexpr std::array<double, 3> integrator_factor = {1.0, 3.3, 4.3};   // explicit, implicit, inertialess
 
 // Neighbours and contacts per particle grow with the volume fraction; friction adds the
 // tangential-spring bookkeeping.
