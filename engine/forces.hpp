@@ -109,22 +109,16 @@ struct Lubrication {
     apply<Rotation>(r, n.data(), v.data(), wi.data(), wj.data(), Fi.data(), Ti.data(), Tj.data());
   }
 
-  // The force alone (F of apply below, by the same operations), for a pass that needs no torques.
+  // The force alone (F of apply below), for a pass that needs no torques.
   template <bool Rotation>
   [[gnu::always_inline]] static inline void force(const Resistance& r, const double* n, const double* v, const double* wi,
                                                   const double* wj, double* Fi) {
-    auto dot = [](const double* a, const double* b) { return (a[0] * b[0] + a[1] * b[1]) + a[2] * b[2]; };
-    auto cross = [](const double* a, const double* b, double* c) {
-      c[0] = a[1] * b[2] - a[2] * b[1];
-      c[1] = a[2] * b[0] - a[0] * b[2];
-      c[2] = a[0] * b[1] - a[1] * b[0];
-    };
-    const double vn = dot(n, v);
+    const double vn = dot3(n, v);
     for (int a = 0; a < 3; ++a) Fi[a] = -r.xa * vn * n[a] - r.ya * (v[a] - vn * n[a]);
     if constexpr (Rotation) {
       double wixn[3], wjxn[3];
-      cross(wi, n, wixn);
-      cross(wj, n, wjxn);
+      cross3(wi, n, wixn);
+      cross3(wj, n, wjxn);
       for (int a = 0; a < 3; ++a) Fi[a] += r.yb_ii * wixn[a] + r.yb_ji * wjxn[a];
     }
   }
@@ -137,29 +131,29 @@ struct Lubrication {
   template <bool Rotation>
   [[gnu::always_inline]] static inline void apply(const Resistance& r, const double* n, const double* v, const double* wi,
                                                   const double* wj, double* Fi, double* Ti, double* Tj) {
-    auto dot = [](const double* a, const double* b) { return (a[0] * b[0] + a[1] * b[1]) + a[2] * b[2]; };
-    auto cross = [](const double* a, const double* b, double* c) {
-      c[0] = a[1] * b[2] - a[2] * b[1];
-      c[1] = a[2] * b[0] - a[0] * b[2];
-      c[2] = a[0] * b[1] - a[1] * b[0];
-    };
-    const double vn = dot(n, v);
     double F[3];
-    for (int a = 0; a < 3; ++a) F[a] = -r.xa * vn * n[a] - r.ya * (v[a] - vn * n[a]);
+    force<Rotation>(r, n, v, wi, wj, F);
     if constexpr (Rotation) {
-      double wixn[3], wjxn[3], nxv[3];
-      cross(wi, n, wixn);
-      cross(wj, n, wjxn);
-      cross(n, v, nxv);
-      const double wi_n = dot(n, wi), wj_n = dot(n, wj);
+      double nxv[3];
+      cross3(n, v, nxv);
+      const double wi_n = dot3(n, wi), wj_n = dot3(n, wj);
       for (int a = 0; a < 3; ++a) {
-        F[a] += r.yb_ii * wixn[a] + r.yb_ji * wjxn[a];
         const double wit = wi[a] - wi_n * n[a], wjt = wj[a] - wj_n * n[a];
         Ti[a] = r.yb_ii * nxv[a] - r.yc_ii * wit - r.yc_ij * wjt;
         Tj[a] = r.yb_ji * nxv[a] - r.yc_ij * wit - r.yc_jj * wjt;
       }
     }
     for (int a = 0; a < 3; ++a) Fi[a] = F[a];
+  }
+
+ private:
+  [[gnu::always_inline]] static inline double dot3(const double* a, const double* b) {
+    return (a[0] * b[0] + a[1] * b[1]) + a[2] * b[2];
+  }
+  [[gnu::always_inline]] static inline void cross3(const double* a, const double* b, double* c) {
+    c[0] = a[1] * b[2] - a[2] * b[1];
+    c[1] = a[2] * b[0] - a[0] * b[2];
+    c[2] = a[0] * b[1] - a[1] * b[0];
   }
 };
 

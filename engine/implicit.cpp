@@ -760,7 +760,7 @@ class Implicit final : public Integrator {
   // the relative velocities and spins of the pairs gathered, and their forces and torques
   // scattered in pair order (the sums of a loop over the pairs, to the bit).
   template <bool Rotation>
-  void apply_operator(const Eigen::VectorXd& x, Eigen::VectorXd& y, StressLanes* stress) const {
+  void apply_operator(const Eigen::VectorXd& x, Eigen::VectorXd& y) const {
     const double* xp = x.data();
     double* yp = self_times(x, y);
     over_blocks<Rotation, 1>(
@@ -769,7 +769,7 @@ class Implicit final : public Integrator {
         [&](auto, const OperatorBlock& b, int k, std::size_t m, double* v, double* wi, double* wj) {
           x_velocities<Rotation>(b, k, m, xp, v, wi, wj);
         },
-        [&](const Blocks& bs, std::size_t m0, int nb) { scatter_block<Rotation, -1>(bs[0], m0, nb, yp); }, {stress});
+        [&](const Blocks& bs, std::size_t m0, int nb) { scatter_block<Rotation, -1>(bs[0], m0, nb, yp); }, {nullptr});
   }
   // y = (M/dt + drag) x, the operator's diagonal part; returns y's data.
   double* self_times(const Eigen::VectorXd& x, Eigen::VectorXd& y) const {
@@ -784,9 +784,9 @@ class Implicit final : public Integrator {
     }
     return yp;
   }
-  void apply_operator(bool rot, const Eigen::VectorXd& x, Eigen::VectorXd& y, StressLanes* stress) const {
-    if (rot) apply_operator<true>(x, y, stress);
-    else apply_operator<false>(x, y, stress);
+  void apply_operator(bool rot, const Eigen::VectorXd& x, Eigen::VectorXd& y) const {
+    if (rot) apply_operator<true>(x, y);
+    else apply_operator<false>(x, y);
   }
 
   // z = D^-1 r: the translational and rotational inverse blocks (symmetric 3x3, xx, yy, zz, xy, xz,
@@ -832,7 +832,7 @@ class Implicit final : public Integrator {
     // carrying the previous step's velocity (an exact block-diagonal system is solved by one).
     for (iterations_ = 0; iterations_ < max_iterations_; ++iterations_, ++total_iterations_) {
       if (iterations_ > 0 && norm(r_) <= tolerance_ * bnorm) return;
-      apply_operator(ctx.forces.rotation(), p_, ax_, nullptr);
+      apply_operator(ctx.forces.rotation(), p_, ax_);
       const double pap = dot(p_, ax_);
       if (!(pap > 0)) break;
       const double alpha = rz / pap;
