@@ -18,17 +18,20 @@ void move_particles(StepContext& ctx, const std::vector<Vec3>& dx, const ShearSt
   const double L = s.box.L;
   const double dgx = shear_new.strain[0] - shear_old.strain[0];
   const double dgy = shear_new.strain[1] - shear_old.strain[1];
+  s.time = t_new;
+  s.strain = {ctx.strain_origin[0] + shear_new.strain[0], ctx.strain_origin[1] + shear_new.strain[1]};
+  s.box.set_strain(s.strain[0], s.strain[1]);   // the wrap's Lees-Edwards shift
+  kz_out.resize(n);
   for (int i = 0; i < n; ++i) {
     // Non-affine part: the displacement less the imposed flow's at the mid-step height.
     const double zm = s.pos[i].z() + 0.5 * dx[i].z() - 0.5 * L;
     s.nonaffine[i] += dx[i] - Vec3(dgx * zm, dgy * zm, 0.0);
-    s.pos[i] += dx[i];
+    Vec3& p = s.pos[i];
+    p += dx[i];
+    // Most particles stay in the box, and only the others take the wrap.
+    const bool inside = p.x() >= 0.0 && p.x() < L && p.y() >= 0.0 && p.y() < L && p.z() >= 0.0 && p.z() < L;
+    kz_out[i] = inside ? 0 : s.wrap_particle(i, shear_new.rate);
   }
-  s.time = t_new;
-  s.strain = {ctx.strain_origin[0] + shear_new.strain[0], ctx.strain_origin[1] + shear_new.strain[1]};
-  s.box.set_strain(s.strain[0], s.strain[1]);
-  kz_out.resize(n);
-  for (int i = 0; i < n; ++i) kz_out[i] = s.wrap_particle(i, shear_new.rate);
 }
 
 namespace {

@@ -101,17 +101,32 @@ class Implicit final : public Integrator {
     const double gx = sh1.strain[0] - sh0.strain[0], gy = sh1.strain[1] - sh0.strain[1];
 
     // Right-hand side and the diagonal blocks.
-    b_.setZero(6 * n);
+    b_.resize(6 * n);   // every component is written below
     self_.resize(n);
     blocks_.assign(n, DiagonalSums{});
     const std::size_t npairs = record_.pairs_size;
     couplings_.resize(npairs);
     contact_pairs_.clear();
+    // Mass and moment of inertia over dt, in a loop of their own that vectorises (its divisions
+    // held the loop below when it took them one particle at a time).
+    inertia_.resize(2 * static_cast<std::size_t>(n));
+    {
+      const bool inertialess = inertialess_;
+      const double density = ctx.density;
+      const double* radius = s.radius.data();
+      double* mt_of = inertia_.data();
+      double* mr_of = inertia_.data() + n;
+      for (int i = 0; i < n; ++i) {
+        const double a = radius[i];
+        const double m = 4.0 / 3.0 * defaults::pi * a * a * a * density;
+        const double inert = 0.4 * m * a * a;
+        mt_of[i] = inertialess ? 0.0 : m / dt;
+        mr_of[i] = inertialess ? 0.0 : inert / dt;
+      }
+    }
     for (int i = 0; i < n; ++i) {
       const double a = s.radius[i];
-      const double m = 4.0 / 3.0 * defaults::pi * a * a * a * ctx.density;
-      const double inert = 0.4 * m * a * a;
-      const double mt = inertialess_ ? 0.0 : m / dt, mr = inertialess_ ? 0.0 : inert / dt;
+      const double mt = inertia_[i], mr = inertia_[n + i];
       self_[i] = {mt + 6.0 * defaults::pi * a, mr + (rot ? 8.0 * defaults::pi * a * a * a : 1.0)};
       const Vec3 u_old = s.vel[i] - ForceModel::flow_velocity(sh1, s.pos[i].z(), L);
       const Vec3 w_old = rot ? Vec3(s.spin[i] - w_inf) : Vec3::Zero();
@@ -318,7 +333,7 @@ class Implicit final : public Integrator {
     // In time: with steps of varying length the last difference scales with this step's length.
     if (dt_ratio == 1.0) extrapolated_ = 2.0 * guess_ - previous_;
     else extrapolated_ = guess_ + dt_ratio * (guess_ - previous_);
-    previous_ = guess_;
+    previous_.swap(guess_);        // the last solution, without a copy
     guess_.swap(extrapolated_);
   }
   MidStep mid_;
@@ -331,13 +346,13 @@ class Implicit final : public Integrator {
     // The u-u and w-w blocks (translation, rotation: the diagonal mass/dt plus drag), as symmetric
     // 3x3 (xx, yy, zz, xy, xz, yz) into triples t and t + 1 of six columns of `stride`. Without
     // rotation the w-w block is the placeholder rotation * I.
-    void matrices(double translation, double rotation, bool rot, double* columns, std::size_t stride,
-                  std::size_t t) const {
+    template <bool Rot>
+    void matrices(double translation, double rotation, double* columns, std::size_t stride, std::size_t t) const {
       for (int k = 0; k < 6; ++k) {
-        double u = uu[k], w = rot ? -ww[k] : 0.0;
+        double u = uu[k], w = Rot ? -ww[k] : 0.0;
         if (k < 3) {
           u += translation + ya;
-          w += rotation + (rot ? yc : 0.0);
+          w += rotation + (Rot ? yc : 0.0);
         }
         columns[k * stride + t] = u;
         columns[k * stride + t + 1] = w;
@@ -869,8 +884,11 @@ class Implicit final : public Integrator {
     block_columns_.resize(6 * triples);
     inv_.resize(6 * triples);
     definite_.resize(triples);
-    for (std::size_t i = 0; i < n; ++i)
-      blocks_[i].matrices(self_[i][0], self_[i][1], rot, block_columns_.data(), triples, 2 * i);
+    double* columns = block_columns_.data();
+    if (rot)
+      for (std::size_t i = 0; i < n; ++i) blocks_[i].matrices<true>(self_[i][0], self_[i][1], columns, triples, 2 * i);
+    else
+      for (std::size_t i = 0; i < n; ++i) blocks_[i].matrices<false>(self_[i][0], self_[i][1], columns, triples, 2 * i);
     const double* a = block_columns_.data();
     double* inv = inv_.data();
     double* ok = definite_.data();
@@ -896,6 +914,7 @@ class Implicit final : public Integrator {
   // The operator's data, laid out for its loop: per particle the translational and rotational
   // diagonal (mass/dt plus drag), per pair (Couplings) its particles and resistances.
   std::vector<std::array<double, 2>> self_;
+  std::vector<double> inertia_;   // per particle m/dt, then I/dt (zero without inertia)
   Couplings couplings_;
   std::vector<int> contact_pairs_;   // the pairs with a spring record, in pair order
   mutable Blocks op_;

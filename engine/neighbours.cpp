@@ -75,7 +75,12 @@ std::vector<PairIndex> NeighbourList::pairs_within(const State& s, double gap_cu
   // arrays, so that it vectorises with the same bits and finds the same pairs.
   const Box box = s.box;
   std::vector<int> cand;
-  std::vector<double> d2(n), lim(n), qx(n), qy(n), qz(n), qr(n);   // per candidate (at most n)
+  std::vector<double> qx(n), qy(n), qz(n), qr(n);   // per candidate (at most n)
+  std::vector<int> hit(n), found(n);
+  out.reserve(8 * static_cast<std::size_t>(n));
+  // Periodic cell coordinates without integer divisions (which dominated the build when each
+  // cell's 27 neighbours took three each).
+  auto wrap = [nc](int v) { return v < 0 ? v + nc : (v >= nc ? v - nc : v); };
   for (int c = 0; c < ncell; ++c) {
     if (start[c] == start[c + 1]) continue;
     const int cx = c % nc, cy = (c / nc) % nc, cz = c / (nc * nc);
@@ -84,7 +89,7 @@ std::vector<PairIndex> NeighbourList::pairs_within(const State& s, double gap_cu
     for (int dz = -1; dz <= 1; ++dz)
       for (int dy = -1; dy <= 1; ++dy)
         for (int dx = -1; dx <= 1; ++dx) {
-          const int c2 = (((cz + dz + nc) % nc) * nc + (cy + dy + nc) % nc) * nc + (cx + dx + nc) % nc;
+          const int c2 = (wrap(cz + dz) * nc + wrap(cy + dy)) * nc + wrap(cx + dx);
           if (c2 <= c) continue;
           for (int k = start[c2]; k < start[c2 + 1]; ++k) cand.push_back(k);
         }
@@ -97,25 +102,26 @@ std::vector<PairIndex> NeighbourList::pairs_within(const State& s, double gap_cu
     for (int a = 0; a < own; ++a) {
       const int ka = start[c] + a;
       const double xi = px[ka], yi = py[ka], zi = pz[ka], ai = pr[ka];
-      const int* cd = cand.data();
-      double* d2p = d2.data();
-      double* limp = lim.data();
+      int* hp = hit.data();
       const double *qxp = qx.data(), *qyp = qy.data(), *qzp = qz.data(), *qrp = qr.data();
-      // Candidates: the own cell's members before a, then the later cells' (from own on).
+      // Candidates: the own cell's members before a, then the later cells' (from own on). The
+      // test is flagged for all of them in a loop that vectorises, the hits then gathered
+      // without a branch per candidate.
 #pragma GCC ivdep
       for (int m = 0; m < nk; ++m) {
         double rx = qxp[m] - xi, ry = qyp[m] - yi, rz = qzp[m] - zi;
         box.reduce_to_min_image(rx, ry, rz);
-        d2p[m] = (rx * rx + ry * ry) + rz * rz;
+        const double d2 = (rx * rx + ry * ry) + rz * rz;
         const double l = ai + qrp[m] + gap_cutoff;
-        limp[m] = l * l;
+        hp[m] = d2 < l * l;
       }
-      for (int m = 0; m < nk; ++m) {
-        if (m >= a && m < own) continue;   // the own cell: only the members before a
-        if (d2p[m] < limp[m]) {
-          const int i = order[ka], j = order[cd[m]];
-          out.push_back(i < j ? PairIndex{i, j} : PairIndex{j, i});
-        }
+      int nf = 0;
+      for (int m = 0; m < a; ++m) found[nf] = m, nf += hp[m];
+      for (int m = own; m < nk; ++m) found[nf] = m, nf += hp[m];
+      const int i = order[ka];
+      for (int f = 0; f < nf; ++f) {
+        const int j = order[cand[found[f]]];
+        out.push_back(i < j ? PairIndex{i, j} : PairIndex{j, i});
       }
     }
   }
