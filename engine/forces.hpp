@@ -98,7 +98,12 @@ struct Lubrication {
   // one pass: the argument xi at gap h, and the resistances given xi and lg = -ln(xi).
   double xi(const PairCoefficients& c, double h) const { return c.two_over_sum * std::max(h, h_in); }
   static Resistance resistance_at(const PairCoefficients& c, double xi, double lg) {
-    return {c.xa_inv / xi + c.xa_log * lg, c.ya_log * lg, c.yb_ii * lg, c.yb_ji * lg,
+    return resistance_with(c, c.xa_inv / xi, lg);
+  }
+  // The same with the quotient xa_inv / xi given (for a pair loop that takes the divisions of
+  // many pairs in a pass that vectorises).
+  static Resistance resistance_with(const PairCoefficients& c, double xa_over_xi, double lg) {
+    return {xa_over_xi + c.xa_log * lg, c.ya_log * lg, c.yb_ii * lg, c.yb_ji * lg,
             c.yc_ii * lg, c.yc_jj * lg, c.yc_ij * lg};
   }
 

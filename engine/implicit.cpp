@@ -139,7 +139,7 @@ class Implicit final : public Integrator {
     DiagonalRun run(blocks_);
     for (std::size_t m = 0; m < npairs; ++m) {
       const ResistancePair& p = record_.pairs[m];
-      const Resistance lub = Lubrication::resistance_at(*mid_.coef[m], mid_.xi[m], mid_.lg[m]);
+      const Resistance lub = Lubrication::resistance_with(*mid_.coef[m], mid_.xa_over_xi[m], mid_.lg[m]);
       if (p.spring >= 0) contact_pairs_.push_back(static_cast<int>(m));
       const Resistance total = p.spring >= 0 ? lub + record_.springs[p.spring].stiffness : lub;
       couplings_.set(m, p.i, p.j, total);
@@ -289,10 +289,11 @@ class Implicit final : public Integrator {
   struct MidStep {
     std::vector<double> x, y, z, d2, sum, two_over_sum, nx, ny, nz, h, xi, lg;
     std::vector<double> rx, ry, rz;   // the separation at x^n, which the stress takes
+    std::vector<double> xa_inv, xa_over_xi;   // the 1/xi term of X^A: its coefficient, and the term
 
     std::vector<const PairCoefficients*> coef;
     void resize(std::size_t n) {
-      for (auto* v : {&x, &y, &z, &d2, &sum, &two_over_sum, &nx, &ny, &nz, &h, &xi, &lg, &rx, &ry, &rz})
+      for (auto* v : {&x, &y, &z, &d2, &sum, &two_over_sum, &nx, &ny, &nz, &h, &xi, &lg, &rx, &ry, &rz, &xa_inv, &xa_over_xi})
         if (v->size() < n) v->resize(n);
       if (coef.size() < n) coef.resize(n);
     }
@@ -319,10 +320,17 @@ class Implicit final : public Integrator {
       mid_.coef[m] = &c;
       mid_.sum[m] = c.sum;
       mid_.two_over_sum[m] = c.two_over_sum;
+      mid_.xa_inv[m] = c.xa_inv;
     }
     pair_geometry(static_cast<int>(npairs), mid_.x.data(), mid_.y.data(), mid_.z.data(), mid_.d2.data(), mid_.sum.data(),
                   mid_.two_over_sum.data(), ctx.forces.lubrication().h_in, mid_.nx.data(), mid_.ny.data(),
                   mid_.nz.data(), mid_.h.data(), mid_.xi.data(), mid_.lg.data());
+    // X^A's divisions here, in a loop that vectorises, rather than one by one in the step's pair
+    // loop (Lubrication::resistance_with).
+    const double* xa_inv = mid_.xa_inv.data();
+    const double* xi = mid_.xi.data();
+    double* xa_over_xi = mid_.xa_over_xi.data();
+    for (std::size_t m = 0; m < npairs; ++m) xa_over_xi[m] = xa_inv[m] / xi[m];
   }
   // The warm start of the solve, from the linear extrapolation of the last two solutions (the
   // non-affine velocities change smoothly): it needs half the iterations of the last solution
