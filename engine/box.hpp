@@ -51,11 +51,16 @@ struct Box {
     return (x + magic) - magic;
   }
 
+  // Whether r lies in [0, L)^3, where wrap leaves it alone.
+  bool inside(const Vec3& r) const {
+    return r.x() >= 0.0 && r.x() < L && r.y() >= 0.0 && r.y() < L && r.z() >= 0.0 && r.z() < L;
+  }
+
   // Brings r back into [0, L)^3 applying the Lees-Edwards rule when z leaves the box. Returns the
   // number of z crossings (+1 upward); offset receives what was subtracted from r.
   int wrap(Vec3& r, Vec3& offset) const {
     offset.setZero();
-    if (r.x() >= 0.0 && r.x() < L && r.y() >= 0.0 && r.y() < L && r.z() >= 0.0 && r.z() < L) return 0;
+    if (inside(r)) return 0;
     int kz = static_cast<int>(std::floor(r.z() / L));
     double z = r.z() - kz * L;
     // Round-off can leave z = L (from a tiny negative z): count that as one more image.

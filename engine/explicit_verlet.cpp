@@ -28,9 +28,8 @@ void move_particles(StepContext& ctx, const std::vector<Vec3>& dx, const ShearSt
     s.nonaffine[i] += dx[i] - Vec3(dgx * zm, dgy * zm, 0.0);
     Vec3& p = s.pos[i];
     p += dx[i];
-    // Most particles stay in the box, and only the others take the wrap.
-    const bool inside = p.x() >= 0.0 && p.x() < L && p.y() >= 0.0 && p.y() < L && p.z() >= 0.0 && p.z() < L;
-    kz_out[i] = inside ? 0 : s.wrap_particle(i, shear_new.rate);
+    // Most particles stay in the box, and only the others take the (out-of-line) wrap.
+    kz_out[i] = s.box.inside(p) ? 0 : s.wrap_particle(i, shear_new.rate);
   }
 }
 

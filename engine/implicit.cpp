@@ -465,7 +465,7 @@ class Implicit final : public Integrator {
   // sums set s's F r^T (StressLanes).
   using Blocks = std::array<OperatorBlock, 2>;
   // With Torques false only the forces are computed (for a pass that takes only their stress).
-  template <bool Rotation, int Sets, class Prepare, class Velocities, class Use, bool Torques = true>
+  template <bool Rotation, int Sets, bool Torques = true, class Prepare, class Velocities, class Use>
   void over_blocks(const ResistanceColumns& rc, Prepare&& prepare, Velocities&& velocities, Use&& use,
                    const std::array<StressLanes*, Sets>& stress) const {
     static_assert(Sets >= 1 && Sets <= 2, "at most two sets of velocities per pass");
@@ -730,18 +730,18 @@ class Implicit final : public Integrator {
     const double* xp = x.data();
     const double rate[2] = {sh1.rate[0], sh1.rate[1]};
     const double spin[3] = {w_inf.x(), w_inf.y(), w_inf.z()};
-    auto prepare = [&](Blocks& bs, std::size_t m0, int nb) { prepare_x<Rotation>(bs[0], m0, nb, xp); };
-    auto velocities = [&](auto, const OperatorBlock& b, int k, std::size_t m, double* v, double* wi, double* wj) {
-      x_velocities<Rotation>(b, k, m, xp, v, wi, wj);
-      double vi[3], wii[3], wji[3];
-      imposed_velocities<Rotation>(m, rate, spin, vi, wii, wji);
-      for (int a = 0; a < 3; ++a) v[a] += vi[a];
-      if constexpr (Rotation)
-        for (int a = 0; a < 3; ++a) wi[a] += wii[a], wj[a] += wji[a];
-    };
-    auto use = [](const Blocks&, std::size_t, int) {};
-    over_blocks<Rotation, 1, decltype(prepare)&, decltype(velocities)&, decltype(use)&, false>(couplings_.total, prepare,
-                                                                                            velocities, use, {&lanes_});
+    over_blocks<Rotation, 1, false>(
+        couplings_.total,
+        [&](Blocks& bs, std::size_t m0, int nb) { prepare_x<Rotation>(bs[0], m0, nb, xp); },
+        [&](auto, const OperatorBlock& b, int k, std::size_t m, double* v, double* wi, double* wj) {
+          x_velocities<Rotation>(b, k, m, xp, v, wi, wj);
+          double vi[3], wii[3], wji[3];
+          imposed_velocities<Rotation>(m, rate, spin, vi, wii, wji);
+          for (int a = 0; a < 3; ++a) v[a] += vi[a];
+          if constexpr (Rotation)
+            for (int a = 0; a < 3; ++a) wi[a] += wii[a], wj[a] += wji[a];
+        },
+        [](const Blocks&, std::size_t, int) {}, {&lanes_});
     pair_stress_ = lanes_.take();
   }
 
