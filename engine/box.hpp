@@ -2,6 +2,7 @@
 // Cubic periodic box with Lees-Edwards images in z, shifted in x and y by the accumulated
 // strain vector (gamma_xz, gamma_yz) (DESIGN.md §1-2; paper appendix B, eqs. for OS and RS).
 #include <cmath>
+#include <vector>
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
@@ -9,6 +10,12 @@
 namespace shearfarm {
 
 using Vec3 = Eigen::Vector3d;
+
+// A Vec3 array's 3N components as one flat array (x0, y0, z0, x1, ...), for loops over the
+// components that vectorise.
+static_assert(sizeof(Vec3) == 3 * sizeof(double), "Vec3 arrays are read as flat arrays of components");
+inline double* flat(std::vector<Vec3>& v) { return reinterpret_cast<double*>(v.data()); }
+inline const double* flat(const std::vector<Vec3>& v) { return reinterpret_cast<const double*>(v.data()); }
 
 struct Box {
   double L = 1.0;         // edge length, cubic

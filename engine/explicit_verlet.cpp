@@ -22,15 +22,22 @@ void move_particles(StepContext& ctx, const std::vector<Vec3>& dx, const ShearSt
   s.strain = {ctx.strain_origin[0] + shear_new.strain[0], ctx.strain_origin[1] + shear_new.strain[1]};
   s.box.set_strain(s.strain[0], s.strain[1]);   // the wrap's Lees-Edwards shift
   kz_out.resize(n);
+  // Component by component over flat arrays, so that the loop vectorises (the same operations as
+  // the vector expressions x += dx and na += dx - g_dot_dt (z_mid - L/2), per particle).
+  double* pos = flat(s.pos);
+  double* na = flat(s.nonaffine);
+  const double* d = flat(dx);
+#pragma GCC ivdep
   for (int i = 0; i < n; ++i) {
     // Non-affine part: the displacement less the imposed flow's at the mid-step height.
-    const double zm = s.pos[i].z() + 0.5 * dx[i].z() - 0.5 * L;
-    s.nonaffine[i] += dx[i] - Vec3(dgx * zm, dgy * zm, 0.0);
-    Vec3& p = s.pos[i];
-    p += dx[i];
-    // Most particles stay in the box, and only the others take the (out-of-line) wrap.
-    kz_out[i] = s.box.inside(p) ? 0 : s.wrap_particle(i, shear_new.rate);
+    const double zm = pos[3 * i + 2] + 0.5 * d[3 * i + 2] - 0.5 * L;
+    na[3 * i] += d[3 * i] - dgx * zm;
+    na[3 * i + 1] += d[3 * i + 1] - dgy * zm;
+    na[3 * i + 2] += d[3 * i + 2] - 0.0;
+    for (int c = 0; c < 3; ++c) pos[3 * i + c] += d[3 * i + c];
   }
+  // Most particles stay in the box, and only the others take the (out-of-line) wrap.
+  for (int i = 0; i < n; ++i) kz_out[i] = s.box.inside(s.pos[i]) ? 0 : s.wrap_particle(i, shear_new.rate);
 }
 
 namespace {
@@ -61,10 +68,18 @@ class ExplicitVerlet final : public Integrator {
     dx_.resize(n);
     uh_.resize(n);
     wh_.resize(n);
-    for (int i = 0; i < n; ++i) {
-      dx_[i] = dt * s.vel[i] + 0.5 * dt * dt * acc_[i];
-      uh_[i] = s.vel[i] + 0.5 * dt * acc_[i];
-      wh_[i] = s.spin[i] + 0.5 * dt * ang_[i];
+    {
+      // Over the flat 3N components, so that the loop vectorises (the operations of the vector
+      // expressions dt u + (dt^2/2) a, u + (dt/2) a and w + (dt/2) alpha).
+      const double c2 = 0.5 * dt * dt, h = 0.5 * dt;
+      const double *u = flat(s.vel), *w = flat(s.spin), *a = flat(acc_), *al = flat(ang_);
+      double *dx = flat(dx_), *uh = flat(uh_), *wh = flat(wh_);
+#pragma GCC ivdep
+      for (int k = 0; k < 3 * n; ++k) {
+        dx[k] = dt * u[k] + c2 * a[k];
+        uh[k] = u[k] + h * a[k];
+        wh[k] = w[k] + h * al[k];
+      }
     }
     move_particles(ctx, dx_, sh0, sh1, t1, kz_);
     const Vec3 jump(sh1.rate[0] * s.box.L, sh1.rate[1] * s.box.L, 0.0);
@@ -73,9 +88,15 @@ class ExplicitVerlet final : public Integrator {
     ctx.neighbours.update(s);
     ctx.forces.compute(s, uh_, wh_, sh1, ctx.neighbours, dt, ForceMode::all, out_, nullptr, ctx.step);
     accelerations(ctx, acc_new_, ang_new_);
-    for (int i = 0; i < n; ++i) {
-      s.vel[i] += 0.5 * dt * (acc_[i] + acc_new_[i]);
-      s.spin[i] += 0.5 * dt * (ang_[i] + ang_new_[i]);
+    {
+      const double h = 0.5 * dt;
+      const double *a0 = flat(acc_), *a1 = flat(acc_new_), *al0 = flat(ang_), *al1 = flat(ang_new_);
+      double *u = flat(s.vel), *w = flat(s.spin);
+#pragma GCC ivdep
+      for (int k = 0; k < 3 * n; ++k) {
+        u[k] += h * (a0[k] + a1[k]);
+        w[k] += h * (al0[k] + al1[k]);
+      }
     }
     std::swap(acc_, acc_new_);
     std::swap(ang_, ang_new_);
@@ -117,9 +138,8 @@ class ExplicitVerlet final : public Integrator {
     else std::fill(alpha.begin(), alpha.end(), Vec3::Zero());
   }
   static void divide(const std::vector<Vec3>& x, const std::vector<double>& by, std::vector<Vec3>& out) {
-    static_assert(sizeof(Vec3) == 3 * sizeof(double), "Vec3 arrays are read as flat arrays of components");
-    const double* xs = x.front().data();
-    double* o = out.front().data();
+    const double* xs = flat(x);
+    double* o = flat(out);
     for (std::size_t k = 0; k < by.size(); ++k) o[k] = xs[k] / by[k];
   }
 
