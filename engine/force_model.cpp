@@ -1,8 +1,12 @@
 #include "engine/force_model.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
+#include <cstdint>
 #include <string>
+
+#include "engine/simd.hpp"
 
 namespace shearfarm {
 
@@ -122,6 +126,58 @@ void block_geometry(PairBlock& b, int n, double h_in, bool logs) {
                 b.nx.data(), b.ny.data(), b.nz.data(), b.h.data(), logs ? b.xi.data() : nullptr, b.lg.data());
 }
 
+// Lubrication::resistance_at for the first n pairs of a block, from the table of coefficients:
+// a loop that vectorises (its divisions and the coefficients' gathers in vector lanes).
+void block_resistances(PairBlock& b, int n, const PairCoefficients* table) {
+  const int* coef = b.coef.data();
+  const double* xi = b.xi.data();
+  const double* lg = b.lg.data();
+  double *xa = b.xa.data(), *ya = b.ya.data(), *yb_ii = b.yb_ii.data(), *yb_ji = b.yb_ji.data(),
+         *yc_ii = b.yc_ii.data(), *yc_jj = b.yc_jj.data(), *yc_ij = b.yc_ij.data();
+#pragma GCC ivdep
+  for (int k = 0; k < n; ++k) {
+    const Resistance r = Lubrication::resistance_at(table[coef[k]], xi[k], lg[k]);
+    xa[k] = r.xa, ya[k] = r.ya, yb_ii[k] = r.yb_ii, yb_ji[k] = r.yb_ji;
+    yc_ii[k] = r.yc_ii, yc_jj[k] = r.yc_jj, yc_ij[k] = r.yc_ij;
+  }
+}
+
+#if defined(__AVX2__)
+// compute_impl's gather of the relative velocities u_i - u_j + k_z (g L) and the spins w_i, w_j
+// into a block's columns, four pairs at a time: each particle's three components read as one
+// vector and the four transposed into columns, with the same operations per element as the
+// scalar gather. Returns the number of pairs done (the rest, under four, are the caller's).
+template <bool Rotation>
+int gather_columns(PairBlock& b, int nq, const double* u, const double* w, const Vec3& image) {
+  using simd::load3;
+  using simd::transpose4;
+  const __m256d gx = _mm256_set1_pd(image.x()), gy = _mm256_set1_pd(image.y()), gz = _mm256_set1_pd(image.z());
+  int k = 0;
+  for (; k + 4 <= nq; k += 4) {
+    const int* i = b.i.data() + k;
+    const int* j = b.j.data() + k;
+    __m256d ti[4], tj[4];
+    transpose4(load3(u + 3 * i[0]), load3(u + 3 * i[1]), load3(u + 3 * i[2]), load3(u + 3 * i[3]), ti);
+    transpose4(load3(u + 3 * j[0]), load3(u + 3 * j[1]), load3(u + 3 * j[2]), load3(u + 3 * j[3]), tj);
+    const __m256d kz = _mm256_cvtepi32_pd(_mm_load_si128(reinterpret_cast<const __m128i*>(b.kz.data() + k)));
+    _mm256_store_pd(b.vx.data() + k, _mm256_add_pd(_mm256_sub_pd(ti[0], tj[0]), _mm256_mul_pd(kz, gx)));
+    _mm256_store_pd(b.vy.data() + k, _mm256_add_pd(_mm256_sub_pd(ti[1], tj[1]), _mm256_mul_pd(kz, gy)));
+    _mm256_store_pd(b.vz.data() + k, _mm256_add_pd(_mm256_sub_pd(ti[2], tj[2]), _mm256_mul_pd(kz, gz)));
+    if constexpr (Rotation) {
+      transpose4(load3(w + 3 * i[0]), load3(w + 3 * i[1]), load3(w + 3 * i[2]), load3(w + 3 * i[3]), ti);
+      transpose4(load3(w + 3 * j[0]), load3(w + 3 * j[1]), load3(w + 3 * j[2]), load3(w + 3 * j[3]), tj);
+      _mm256_store_pd(b.wix.data() + k, ti[0]);
+      _mm256_store_pd(b.wiy.data() + k, ti[1]);
+      _mm256_store_pd(b.wiz.data() + k, ti[2]);
+      _mm256_store_pd(b.wjx.data() + k, tj[0]);
+      _mm256_store_pd(b.wjy.data() + k, tj[1]);
+      _mm256_store_pd(b.wjz.data() + k, tj[2]);
+    }
+  }
+  return k;
+}
+#endif
+
 // Lubrication::apply for the first n pairs of a block.
 template <bool Rotation>
 void block_lubrication(PairBlock& b, int n) {
@@ -226,15 +282,37 @@ void ForceModel::compute_impl(const State& s, const std::vector<Vec3>& u, const 
   const bool apply_lub = mode == ForceMode::all;
   const bool trapezoidal = mode == ForceMode::contacts_trapezoidal_and_record;
 
-  // One-body drag.
-  const Vec3 w_inf = flow_spin(shear);
-  for (int i = 0; i < n; ++i) {
+  // One-body drag: StokesDrag's force and torque in the imposed flow (flow_velocity, flow_spin),
+  // written out component by component over flat arrays so that the loop vectorises.
+  {
+    double* f = flat(out.force);
+    double* t = flat(out.torque);
     if (drag) {
-      out.force[i] = StokesDrag::force(s.radius[i], u[i], flow_velocity(shear, s.pos[i].z(), L));
-      out.torque[i] = Rotation ? StokesDrag::torque(s.radius[i], w[i], w_inf) : Vec3::Zero();
+      const Vec3 w_inf = flow_spin(shear);
+      const double* radius = s.radius.data();
+      const double* pos = flat(s.pos);
+      const double* up = flat(u);
+      const double* wp = flat(w);
+      const double g0 = shear.rate[0], g1 = shear.rate[1], half_l = 0.5 * L;
+      const double wx = w_inf.x(), wy = w_inf.y(), wz = w_inf.z();
+#pragma GCC ivdep
+      for (int i = 0; i < n; ++i) {
+        const double a = radius[i], zc = pos[3 * i + 2] - half_l;
+        const double cf = -StokesDrag::translation(a);
+        f[3 * i] = cf * (up[3 * i] - g0 * zc);
+        f[3 * i + 1] = cf * (up[3 * i + 1] - g1 * zc);
+        f[3 * i + 2] = cf * (up[3 * i + 2] - 0.0);
+        if constexpr (Rotation) {
+          const double ct = -StokesDrag::rotation(a);
+          t[3 * i] = ct * (wp[3 * i] - wx);
+          t[3 * i + 1] = ct * (wp[3 * i + 1] - wy);
+          t[3 * i + 2] = ct * (wp[3 * i + 2] - wz);
+        }
+      }
+      if constexpr (!Rotation) std::fill(t, t + 3 * n, 0.0);
     } else {
-      out.force[i].setZero();
-      out.torque[i].setZero();
+      std::fill(f, f + 3 * n, 0.0);
+      std::fill(t, t + 3 * n, 0.0);
     }
   }
 
@@ -307,17 +385,7 @@ void ForceModel::compute_impl(const State& s, const std::vector<Vec3>& u, const 
 
     // (3) Resistances (when lubrication is applied here), relative velocities and spins; the
     // contacts are listed.
-    if (apply_lub)
-      for (int k = 0; k < nq; ++k) {
-        const Resistance res = Lubrication::resistance_at(table[b.coef[k]], b.xi[k], b.lg[k]);
-        b.xa[k] = res.xa;
-        b.ya[k] = res.ya;
-        b.yb_ii[k] = res.yb_ii;
-        b.yb_ji[k] = res.yb_ji;
-        b.yc_ii[k] = res.yc_ii;
-        b.yc_jj[k] = res.yc_jj;
-        b.yc_ij[k] = res.yc_ij;
-      }
+    if (apply_lub) block_resistances(b, nq, table);
     // (Without lubrication here only the contacts need them.)
     auto gather = [&](int k) {
       const int i = b.i[k], j = b.j[k];
@@ -336,8 +404,12 @@ void ForceModel::compute_impl(const State& s, const std::vector<Vec3>& u, const 
     };
     int nc = 0;
     if (apply_lub) {
-      for (int k = 0; k < nq; ++k) {
-        gather(k);
+      int k = 0;
+#if defined(__AVX2__)
+      k = gather_columns<Rotation>(b, nq, flat(u), flat(w), image_velocity);
+#endif
+      for (; k < nq; ++k) gather(k);
+      for (k = 0; k < nq; ++k) {
         b.contact[nc] = k;
         nc += b.h[k] < 0.0;
       }
@@ -521,9 +593,22 @@ void ForceModel::compute_impl(const State& s, const std::vector<Vec3>& u, const 
                            " and " + std::to_string(p.j) + " at step " + std::to_string(step) + ", strain (" +
                            std::to_string(s.strain[0]) + ", " + std::to_string(s.strain[1]) + ")");
   }
-  for (int i = 0; i < n; ++i)
-    if (!out.force[i].allFinite() || !out.torque[i].allFinite())
-      throw InstabilityError("non-finite force on particle " + std::to_string(i) + " at step " + std::to_string(step) +
+  // All finite: no component with the exponent of infinities and NaN (a test over the flat
+  // components that vectorises); then the first particle at fault is named.
+  std::uint64_t exponents = 0;
+  {
+    constexpr std::uint64_t all_ones = 0x7ff0000000000000ULL;
+    const double* f = flat(out.force);
+    const double* t = flat(out.torque);
+    for (int k = 0; k < 3 * n; ++k)
+      exponents = std::max(exponents, std::max(std::bit_cast<std::uint64_t>(f[k]) & all_ones,
+                                               std::bit_cast<std::uint64_t>(t[k]) & all_ones));
+  }
+  const bool finite = exponents != 0x7ff0000000000000ULL;
+  if (!finite)
+    for (int i = 0; i < n; ++i)
+      if (!out.force[i].allFinite() || !out.torque[i].allFinite())
+        throw InstabilityError("non-finite force on particle " + std::to_string(i) + " at step " + std::to_string(step) +
                              ", strain (" + std::to_string(s.strain[0]) + ", " + std::to_string(s.strain[1]) + ")");
 }
 

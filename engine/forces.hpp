@@ -225,8 +225,11 @@ struct Contact {
 
 // Stokes drag and torque of a sphere in the imposed flow (paper appendix A, eq. A.1).
 struct StokesDrag {
-  static Vec3 force(double a, const Vec3& u, const Vec3& u_inf) { return -6.0 * defaults::pi * a * (u - u_inf); }
-  static Vec3 torque(double a, const Vec3& w, const Vec3& w_inf) { return -8.0 * defaults::pi * a * a * a * (w - w_inf); }
+  // The sphere's resistances to translation and to rotation, 6 pi a and 8 pi a^3.
+  static double translation(double a) { return 6.0 * defaults::pi * a; }
+  static double rotation(double a) { return 8.0 * defaults::pi * a * a * a; }
+  static Vec3 force(double a, const Vec3& u, const Vec3& u_inf) { return -translation(a) * (u - u_inf); }
+  static Vec3 torque(double a, const Vec3& w, const Vec3& w_inf) { return -rotation(a) * (w - w_inf); }
 };
 
 // A numerical failure, with the quantity, the particle, the step and the strain.

@@ -41,12 +41,10 @@
 #include <type_traits>
 
 #include <Eigen/Core>
-#if defined(__AVX2__)
-#include <immintrin.h>
-#endif
 
 #include "engine/integrator.hpp"
 #include "engine/reduction.hpp"
+#include "engine/simd.hpp"
 
 namespace shearfarm {
 
@@ -127,7 +125,7 @@ class Implicit final : public Integrator {
     for (int i = 0; i < n; ++i) {
       const double a = s.radius[i];
       const double mt = inertia_[i], mr = inertia_[n + i];
-      self_[i] = {mt + 6.0 * defaults::pi * a, mr + (rot ? 8.0 * defaults::pi * a * a * a : 1.0)};
+      self_[i] = {mt + StokesDrag::translation(a), mr + (rot ? StokesDrag::rotation(a) : 1.0)};
       const Vec3 u_old = s.vel[i] - ForceModel::flow_velocity(sh1, s.pos[i].z(), L);
       const Vec3 w_old = rot ? Vec3(s.spin[i] - w_inf) : Vec3::Zero();
       b_.segment<3>(6 * i) = mt * u_old + out_.force[i];
@@ -231,6 +229,7 @@ class Implicit final : public Integrator {
   };
   // Scratch of the operator's blocks of pairs: the pair forces and torques to scatter.
   static constexpr int op_block = 128;
+  static_assert(op_block % StressLanes::lanes == 0, "blocks start at a lane boundary");
   struct OperatorBlock {
     template <class T>
     using Lane = std::array<T, op_block>;
@@ -246,42 +245,6 @@ class Implicit final : public Integrator {
 #else
       false;
 #endif
-  // The sum over a pass's pairs of F r^T (F the force on i, r = r_j - r_i at x^n): the stress of
-  // the pass's velocities. Eight lanes, pair m in lane m mod 8, each summed in pair order, and the
-  // lanes added in a fixed order: the same bits on every instruction set.
-  struct StressLanes {
-    static constexpr int lanes = 8;
-    static_assert(op_block % lanes == 0, "blocks start at a lane boundary");
-    alignas(64) double s[9][lanes] = {};
-    void add(const OperatorBlock& b, const double* rx, const double* ry, const double* rz, int nb) {
-      alignas(64) double acc[9][lanes];
-      for (int c = 0; c < 9; ++c)
-        for (int l = 0; l < lanes; ++l) acc[c][l] = s[c][l];
-      const double* f[3] = {b.fx.data(), b.fy.data(), b.fz.data()};
-      const double* r[3] = {rx, ry, rz};
-      const int full = nb - nb % lanes;
-      for (int k = 0; k < full; k += lanes)
-        for (int a = 0; a < 3; ++a)
-          for (int c = 0; c < 3; ++c)
-            for (int l = 0; l < lanes; ++l) acc[3 * a + c][l] += f[a][k + l] * r[c][k + l];
-      for (int k = full; k < nb; ++k)
-        for (int a = 0; a < 3; ++a)
-          for (int c = 0; c < 3; ++c) acc[3 * a + c][k - full] += f[a][k] * r[c][k];
-      for (int c = 0; c < 9; ++c)
-        for (int l = 0; l < lanes; ++l) s[c][l] = acc[c][l];
-    }
-    // The sum, and the lanes cleared for the next pass.
-    Mat3 take() {
-      Mat3 out;
-      for (int c = 0; c < 9; ++c) {
-        const double* v = s[c];
-        out(c / 3, c % 3) = ((v[0] + v[1]) + (v[2] + v[3])) + ((v[4] + v[5]) + (v[6] + v[7]));
-        for (int l = 0; l < lanes; ++l) s[c][l] = 0.0;
-      }
-      return out;
-    }
-  };
-
   // The configuration the step's resistances act on: each recorded pair at its mid-step
   // separation, the separation at x^n plus half the step's affine increment of it and half the
   // step's non-affine relative motion, estimated from the warm start (the extrapolated new
@@ -495,7 +458,9 @@ class Implicit final : public Integrator {
             b.tjx[k] = Tj[0], b.tjy[k] = Tj[1], b.tjz[k] = Tj[2];
           }
         }
-        if (stress[set]) stress[set]->add(b, mid_.rx.data() + m0, mid_.ry.data() + m0, mid_.rz.data() + m0, nb);
+        if (stress[set])
+          stress[set]->add(b.fx.data(), b.fy.data(), b.fz.data(), mid_.rx.data() + m0, mid_.ry.data() + m0,
+                           mid_.rz.data() + m0, nb);
       };
       forces(std::integral_constant<int, 0>{});
       if constexpr (Sets == 2) forces(std::integral_constant<int, 1>{});
@@ -516,17 +481,6 @@ class Implicit final : public Integrator {
       wj[0] = xp[j6 + 3], wj[1] = xp[j6 + 4], wj[2] = xp[j6 + 5];
     }
   }
-#if defined(__AVX2__)
-  // The transpose of a 4x4 block of doubles: out[q] holds element q of c0, c1, c2 and c3.
-  [[gnu::always_inline]] static void transpose4(__m256d c0, __m256d c1, __m256d c2, __m256d c3, __m256d* out) {
-    const __m256d t0 = _mm256_unpacklo_pd(c0, c1), t1 = _mm256_unpackhi_pd(c0, c1);
-    const __m256d t2 = _mm256_unpacklo_pd(c2, c3), t3 = _mm256_unpackhi_pd(c2, c3);
-    out[0] = _mm256_permute2f128_pd(t0, t2, 0x20);
-    out[1] = _mm256_permute2f128_pd(t1, t3, 0x20);
-    out[2] = _mm256_permute2f128_pd(t0, t2, 0x31);
-    out[3] = _mm256_permute2f128_pd(t1, t3, 0x31);
-  }
-#endif
   // Row k of a block's velocity columns.
   [[gnu::always_inline]] static void column_velocities(const OperatorBlock& b, int k, double* v, double* wi, double* wj) {
     v[0] = b.vx[k], v[1] = b.vy[k], v[2] = b.vz[k];
@@ -551,8 +505,8 @@ class Implicit final : public Integrator {
       const double* xi[4] = {xp + 6 * ci[k], xp + 6 * ci[k + 1], xp + 6 * ci[k + 2], xp + 6 * ci[k + 3]};
       const double* xj[4] = {xp + 6 * cj[k], xp + 6 * cj[k + 1], xp + 6 * cj[k + 2], xp + 6 * cj[k + 3]};
       __m256d ti[4], tj[4];
-      transpose4(_mm256_loadu_pd(xi[0]), _mm256_loadu_pd(xi[1]), _mm256_loadu_pd(xi[2]), _mm256_loadu_pd(xi[3]), ti);
-      transpose4(_mm256_loadu_pd(xj[0]), _mm256_loadu_pd(xj[1]), _mm256_loadu_pd(xj[2]), _mm256_loadu_pd(xj[3]), tj);
+      simd::transpose4(_mm256_loadu_pd(xi[0]), _mm256_loadu_pd(xi[1]), _mm256_loadu_pd(xi[2]), _mm256_loadu_pd(xi[3]), ti);
+      simd::transpose4(_mm256_loadu_pd(xj[0]), _mm256_loadu_pd(xj[1]), _mm256_loadu_pd(xj[2]), _mm256_loadu_pd(xj[3]), tj);
       _mm256_store_pd(b.vx.data() + k, _mm256_sub_pd(ti[0], tj[0]));
       _mm256_store_pd(b.vy.data() + k, _mm256_sub_pd(ti[1], tj[1]));
       _mm256_store_pd(b.vz.data() + k, _mm256_sub_pd(ti[2], tj[2]));
@@ -664,8 +618,8 @@ class Implicit final : public Integrator {
         const __m256d ntjx = _mm256_xor_pd(_mm256_load_pd(b.tjx.data() + k), sign);
         __m256d ri[4], rj[4];
         __m128d si[4], sj[4];
-        transpose4(fx, fy, fz, _mm256_load_pd(b.tix.data() + k), ri);
-        transpose4(fx, fy, fz, ntjx, rj);
+        simd::transpose4(fx, fy, fz, _mm256_load_pd(b.tix.data() + k), ri);
+        simd::transpose4(fx, fy, fz, ntjx, rj);
         pairs2(_mm256_load_pd(b.tiy.data() + k), _mm256_load_pd(b.tiz.data() + k), si);
         pairs2(_mm256_xor_pd(_mm256_load_pd(b.tjy.data() + k), sign),
                _mm256_xor_pd(_mm256_load_pd(b.tjz.data() + k), sign), sj);
