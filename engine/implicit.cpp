@@ -229,7 +229,6 @@ class Implicit final : public Integrator {
   };
   // Scratch of the operator's blocks of pairs: the pair forces and torques to scatter.
   static constexpr int op_block = 128;
-  static_assert(op_block % StressLanes::lanes == 0, "blocks start at a lane boundary");
   struct OperatorBlock {
     template <class T>
     using Lane = std::array<T, op_block>;
@@ -245,6 +244,42 @@ class Implicit final : public Integrator {
 #else
       false;
 #endif
+  // The sum over a pass's pairs of F r^T (F the force on i, r = r_j - r_i at x^n): the stress of
+  // the pass's velocities. Eight lanes, pair m in lane m mod 8, each summed in pair order, and the
+  // lanes added in a fixed order: the same bits on every instruction set.
+  struct StressLanes {
+    static constexpr int lanes = 8;
+    static_assert(op_block % lanes == 0, "blocks start at a lane boundary");
+    alignas(64) double s[9][lanes] = {};
+    void add(const OperatorBlock& b, const double* rx, const double* ry, const double* rz, int nb) {
+      alignas(64) double acc[9][lanes];
+      for (int c = 0; c < 9; ++c)
+        for (int l = 0; l < lanes; ++l) acc[c][l] = s[c][l];
+      const double* f[3] = {b.fx.data(), b.fy.data(), b.fz.data()};
+      const double* r[3] = {rx, ry, rz};
+      const int full = nb - nb % lanes;
+      for (int k = 0; k < full; k += lanes)
+        for (int a = 0; a < 3; ++a)
+          for (int c = 0; c < 3; ++c)
+            for (int l = 0; l < lanes; ++l) acc[3 * a + c][l] += f[a][k + l] * r[c][k + l];
+      for (int k = full; k < nb; ++k)
+        for (int a = 0; a < 3; ++a)
+          for (int c = 0; c < 3; ++c) acc[3 * a + c][k - full] += f[a][k] * r[c][k];
+      for (int c = 0; c < 9; ++c)
+        for (int l = 0; l < lanes; ++l) s[c][l] = acc[c][l];
+    }
+    // The sum, and the lanes cleared for the next pass.
+    Mat3 take() {
+      Mat3 out;
+      for (int c = 0; c < 9; ++c) {
+        const double* v = s[c];
+        out(c / 3, c % 3) = ((v[0] + v[1]) + (v[2] + v[3])) + ((v[4] + v[5]) + (v[6] + v[7]));
+        for (int l = 0; l < lanes; ++l) s[c][l] = 0.0;
+      }
+      return out;
+    }
+  };
+
   // The configuration the step's resistances act on: each recorded pair at its mid-step
   // separation, the separation at x^n plus half the step's affine increment of it and half the
   // step's non-affine relative motion, estimated from the warm start (the extrapolated new
@@ -458,9 +493,7 @@ class Implicit final : public Integrator {
             b.tjx[k] = Tj[0], b.tjy[k] = Tj[1], b.tjz[k] = Tj[2];
           }
         }
-        if (stress[set])
-          stress[set]->add(b.fx.data(), b.fy.data(), b.fz.data(), mid_.rx.data() + m0, mid_.ry.data() + m0,
-                           mid_.rz.data() + m0, nb);
+        if (stress[set]) stress[set]->add(b, mid_.rx.data() + m0, mid_.ry.data() + m0, mid_.rz.data() + m0, nb);
       };
       forces(std::integral_constant<int, 0>{});
       if constexpr (Sets == 2) forces(std::integral_constant<int, 1>{});

@@ -10,8 +10,6 @@
 // every build gives these bits.
 #include <cstddef>
 
-#include <Eigen/Core>
-
 namespace shearfarm {
 
 template <class Product>
@@ -48,42 +46,5 @@ inline double fixed_order_dot(const double* a, const double* b, std::size_t n) {
 inline double fixed_order_squared_norm(const double* a, std::size_t n) {
   return fixed_order_sum(n, [&](std::size_t k) { return a[k] * a[k]; });
 }
-
-// The sum over pairs of F r^T (F the force on i, r = r_j - r_i): a pair stress. Eight lanes, the
-// k-th pair of each add() in lane k mod 8, each lane summed in pair order, and the lanes added in
-// a fixed order: the same bits on every instruction set, in a loop that vectorises across pairs.
-// (The implicit passes add blocks that start at multiples of 8, so that pair m sits in lane m mod 8.)
-struct StressLanes {
-  static constexpr int lanes = 8;
-  alignas(64) double s[9][lanes] = {};
-  void add(const double* fx, const double* fy, const double* fz, const double* rx, const double* ry, const double* rz,
-           int nb) {
-    alignas(64) double acc[9][lanes];
-    for (int c = 0; c < 9; ++c)
-      for (int l = 0; l < lanes; ++l) acc[c][l] = s[c][l];
-    const double* f[3] = {fx, fy, fz};
-    const double* r[3] = {rx, ry, rz};
-    const int full = nb - nb % lanes;
-    for (int k = 0; k < full; k += lanes)
-      for (int a = 0; a < 3; ++a)
-        for (int c = 0; c < 3; ++c)
-          for (int l = 0; l < lanes; ++l) acc[3 * a + c][l] += f[a][k + l] * r[c][k + l];
-    for (int k = full; k < nb; ++k)
-      for (int a = 0; a < 3; ++a)
-        for (int c = 0; c < 3; ++c) acc[3 * a + c][k - full] += f[a][k] * r[c][k];
-    for (int c = 0; c < 9; ++c)
-      for (int l = 0; l < lanes; ++l) s[c][l] = acc[c][l];
-  }
-  // The sum, and the lanes cleared for the next pass.
-  Eigen::Matrix3d take() {
-    Eigen::Matrix3d out;
-    for (int c = 0; c < 9; ++c) {
-      const double* v = s[c];
-      out(c / 3, c % 3) = ((v[0] + v[1]) + (v[2] + v[3])) + ((v[4] + v[5]) + (v[6] + v[7]));
-      for (int l = 0; l < lanes; ++l) s[c][l] = 0.0;
-    }
-    return out;
-  }
-};
 
 }  // namespace shearfarm
