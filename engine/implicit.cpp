@@ -72,6 +72,7 @@ class Implicit final : public Integrator {
       if (ctx.forces.rotation()) guess_.segment<3>(6 * i + 3) = s.spin[i] - w_inf;
     }
     previous_ = guess_;
+    scale_ = 0;   // the first step computes it
   }
 
   StepStress step(StepContext& ctx) override {
@@ -145,8 +146,22 @@ class Implicit final : public Integrator {
       run.add(p.i, p.j, nrm, total);
     }
     run.finish();
-    if (rot) imposed_and_start<true>(sh1, w_inf, guess_, ax_);
-    else imposed_and_start<false>(sh1, w_inf, guess_, ax_);
+    // The first residual. At a phase's first step, every scale_period_ steps, and whenever the
+    // imposed rate's magnitude has moved by more than scale_rate_change_ since, the imposed force
+    // and A x apart, for ||b||, the scale of the solve's relative test; in between in one set, the
+    // force of the warm start plus the imposed motion (the same residual by linearity).
+    const double rate = std::hypot(sh1.rate[0], sh1.rate[1]);
+    if (scale_ <= 0 || ctx.step % scale_period_ == 0 || std::abs(rate - scale_rate_) > scale_rate_change_ * scale_rate_) {
+      if (rot) imposed_and_start<true>(sh1, w_inf, guess_, ax_);
+      else imposed_and_start<false>(sh1, w_inf, guess_, ax_);
+      r_ = b_ - ax_;
+      scale_ = std::max(norm(b_), 1e-300);
+      scale_rate_ = rate;
+    } else if (rot) {
+      start_residual<true>(sh1, w_inf, guess_);
+    } else {
+      start_residual<false>(sh1, w_inf, guess_);
+    }
     // Invert the translational and rotational diagonal blocks once per step.
     if (const int i = invert_blocks(rot); i >= 0)
       throw InstabilityError("implicit solver: the diagonal block of particle " + std::to_string(i) +
@@ -187,6 +202,8 @@ class Implicit final : public Integrator {
     std::vector<double> p(previous_.data(), previous_.data() + previous_.size());
     w.pods(g);
     w.pods(p);
+    w.pod(scale_);
+    w.pod(scale_rate_);
   }
   void load(Reader& r) override {
     std::vector<double> g;
@@ -194,6 +211,8 @@ class Implicit final : public Integrator {
     guess_ = Eigen::Map<Eigen::VectorXd>(g.data(), static_cast<Eigen::Index>(g.size()));
     r.pods(g);
     previous_ = Eigen::Map<Eigen::VectorXd>(g.data(), static_cast<Eigen::Index>(g.size()));
+    scale_ = r.pod<double>();
+    scale_rate_ = r.pod<double>();
   }
 
  private:
@@ -684,6 +703,38 @@ class Implicit final : public Integrator {
     for (; k < nb; ++k) scatter_forces<Rotation, Sign>(b, k, m0 + k, yp);
   }
 
+  // Pair m's relative velocity and spins at the velocities xp plus the imposed relative motion.
+  template <bool Rotation>
+  [[gnu::always_inline]] void total_velocities(const OperatorBlock& b, int k, std::size_t m, const double* xp,
+                                               const double* rate, const double* spin, double* v, double* wi,
+                                               double* wj) const {
+    x_velocities<Rotation>(b, k, m, xp, v, wi, wj);
+    double vi[3], wii[3], wji[3];
+    imposed_velocities<Rotation>(m, rate, spin, vi, wii, wji);
+    for (int a = 0; a < 3; ++a) v[a] += vi[a];
+    if constexpr (Rotation)
+      for (int a = 0; a < 3; ++a) wi[a] += wii[a], wj[a] += wji[a];
+  }
+  // The solve's first residual in one pass: r = b - A x = b' - (M/dt + drag) x + F(x + imposed),
+  // b' the right-hand side without the imposed force (b_ here) and F the pairs' force of the
+  // warm start x plus the imposed relative motion.
+  template <bool Rotation>
+  void start_residual(const ShearState& sh1, const Vec3& w_inf, const Eigen::VectorXd& x) {
+    self_times(x, ax_);
+    r_ = b_ - ax_;
+    double* rp = r_.data();
+    const double* xp = x.data();
+    const double rate[2] = {sh1.rate[0], sh1.rate[1]};
+    const double spin[3] = {w_inf.x(), w_inf.y(), w_inf.z()};
+    over_blocks<Rotation, 1>(
+        couplings_.total,
+        [&](Blocks& bs, std::size_t m0, int nb) { prepare_x<Rotation>(bs[0], m0, nb, xp); },
+        [&](auto, const OperatorBlock& b, int k, std::size_t m, double* v, double* wi, double* wj) {
+          total_velocities<Rotation>(b, k, m, xp, rate, spin, v, wi, wj);
+        },
+        [&](const Blocks& bs, std::size_t m0, int nb) { scatter_block<Rotation, +1>(bs[0], m0, nb, rp); }, {nullptr});
+  }
+
   // One pass for the solve's start: the force of the imposed relative motion of each pair on its
   // total resistance into the right-hand side, and y = A x at the warm start x, with the pairs'
   // data read once for both.
@@ -721,12 +772,7 @@ class Implicit final : public Integrator {
         couplings_.total,
         [&](Blocks& bs, std::size_t m0, int nb) { prepare_x<Rotation>(bs[0], m0, nb, xp); },
         [&](auto, const OperatorBlock& b, int k, std::size_t m, double* v, double* wi, double* wj) {
-          x_velocities<Rotation>(b, k, m, xp, v, wi, wj);
-          double vi[3], wii[3], wji[3];
-          imposed_velocities<Rotation>(m, rate, spin, vi, wii, wji);
-          for (int a = 0; a < 3; ++a) v[a] += vi[a];
-          if constexpr (Rotation)
-            for (int a = 0; a < 3; ++a) wi[a] += wii[a], wj[a] += wji[a];
+          total_velocities<Rotation>(b, k, m, xp, rate, spin, v, wi, wj);
         },
         [](const Blocks&, std::size_t, int) {}, {&lanes_});
     pair_stress_ = lanes_.take();
@@ -831,9 +877,8 @@ class Implicit final : public Integrator {
 
   // Conjugate gradients from the warm start in guess_ (warm_start), which it leaves the solution.
   void solve(const StepContext& ctx) {
-    Eigen::VectorXd& x = guess_;   // ax_ holds A x at the warm start (imposed_and_start)
-    r_ = b_ - ax_;
-    const double bnorm = std::max(norm(b_), 1e-300);
+    Eigen::VectorXd& x = guess_;   // r_ holds the residual at the warm start
+    const double bnorm = scale_;
     precondition(r_, z_);
     p_ = z_;
     double rz = dot(r_, z_);
@@ -866,6 +911,17 @@ class Implicit final : public Integrator {
   // from the last solution alone was not converged (0.1% in eta*, 1.5% in Z).
   static constexpr double tolerance_ = 1e-4;
   static constexpr int max_iterations_ = 500;
+  // The scale of the relative test: ||b|| of the last step that computed it, at the imposed rate
+  // scale_rate_. Most of b is the imposed force, which follows the rate; so the scale is taken
+  // again every scale_period_ steps, and when the rate's magnitude has moved by more than
+  // scale_rate_change_. It then stays within 2% of the step's own ||b|| (largest deviation 1.6% in
+  // OS and RS at gamma0 1 from the sheared phi 0.5 state, 1.8% in OS at gamma0 0.1, phi 0.55;
+  // means 0.05-0.3%): the test's tolerance moves by as much, where 3e-4 against 1e-4 moves eta*
+  // by 1e-4 (docs/time-step.md).
+  static constexpr int scale_period_ = 16;
+  static constexpr double scale_rate_change_ = 0.01;
+  double scale_ = 0, scale_rate_ = 0;
+
   int iterations_ = 0;
   long long solves_ = 0, total_iterations_ = 0;
   ForceResult out_;

@@ -18,7 +18,7 @@ namespace shearfarm {
 namespace {
 using Clock = std::chrono::steady_clock;
 constexpr std::uint32_t save_magic = 0x5346534d;   // "SFSM"
-constexpr std::uint32_t save_version = 3;   // 2: the scene without adaptive_dt; 3: with dt_stretch
+constexpr std::uint32_t save_version = 4;   // 2: the scene without adaptive_dt; 3: with dt_stretch; 4: the implicit solve's residual scale
 
 // Scene fields in a fixed order, for the exact-continuation payload.
 void write_scene(Writer& w, const Scene& s) {
