@@ -327,8 +327,9 @@ void ForceModel::compute_impl(const State& s, const std::vector<Vec3>& u, const 
   // The record is written in place over the entries of earlier steps (grown, never shrunk, so
   // that nothing is allocated or initialised per step).
   std::size_t nrec = 0, nspr = 0;
-  if (resistance && resistance->pairs.size() < pairs.size()) {
-    resistance->pairs.resize(pairs.size());
+  if (resistance && resistance->i.size() < pairs.size()) {
+    for (auto* v : {&resistance->i, &resistance->j, &resistance->coef}) v->resize(pairs.size());
+    for (auto* v : {&resistance->rx, &resistance->ry, &resistance->rz, &resistance->h}) v->resize(pairs.size());
     resistance->springs.resize(pairs.size());
   }
   auto& springs = nl.springs();
@@ -552,28 +553,27 @@ void ForceModel::compute_impl(const State& s, const std::vector<Vec3>& u, const 
     // velocity; under the trapezoidal rule a zero start-of-step slip and spring_dt/2 (F_t = -kt
     // (xi(n) + dt/2 s(n+1))). Normal and sliding springs are explicit: they advanced in (5).
     if (resistance) {
-      for (int k = 0, c = 0; k < nq; ++k) {
-        ResistancePair& rec = resistance->pairs[nrec++];
-        rec.i = b.i[k];
-        rec.j = b.j[k];
-        rec.r = Vec3(b.rx[k], b.ry[k], b.rz[k]);
-        rec.contact = -1;
-        rec.spring = -1;
-        rec.h = b.h[k];
-        if (c < nc && b.contact[c] == k) {
-          ++c;
-          if constexpr (Midpoint) {
-            if (b.stick[c - 1]) {
-              const PairCoefficients& cf = table[b.coef[k]];
-              rec.contact = b.m[k];
-              rec.spring = static_cast<int>(nspr);
-              SpringRecord& sr = resistance->springs[nspr++];
-              sr.slip0 = b.slip0[c - 1];
-              sr.stiffness = Contact::slip_resistance((trapezoidal ? 0.5 : 0.25) * spring_dt * contact.kt, cf.a_i, cf.a_j);
-            }
-          }
+      ResistanceRecord& rec = *resistance;
+      std::copy_n(b.i.data(), nq, rec.i.data() + nrec);
+      std::copy_n(b.j.data(), nq, rec.j.data() + nrec);
+      std::copy_n(b.coef.data(), nq, rec.coef.data() + nrec);
+      std::copy_n(b.rx.data(), nq, rec.rx.data() + nrec);
+      std::copy_n(b.ry.data(), nq, rec.ry.data() + nrec);
+      std::copy_n(b.rz.data(), nq, rec.rz.data() + nrec);
+      std::copy_n(b.h.data(), nq, rec.h.data() + nrec);
+      if constexpr (Midpoint) {
+        for (int c = 0; c < nc; ++c) {
+          if (!b.stick[c]) continue;
+          const int k = b.contact[c];
+          const PairCoefficients& cf = table[b.coef[k]];
+          SpringRecord& sr = rec.springs[nspr++];
+          sr.pair = static_cast<int>(nrec) + k;
+          sr.contact = b.m[k];
+          sr.slip0 = b.slip0[c];
+          sr.stiffness = Contact::slip_resistance((trapezoidal ? 0.5 : 0.25) * spring_dt * contact.kt, cf.a_i, cf.a_j);
         }
       }
+      nrec += static_cast<std::size_t>(nq);
     }
   }
   if (cur >= 0) {
@@ -581,7 +581,10 @@ void ForceModel::compute_impl(const State& s, const std::vector<Vec3>& u, const 
     out.torque[cur] = t_cur;
   }
   out.contacts = contacts;
-  if (resistance) resistance->pairs_size = nrec;
+  if (resistance) {
+    resistance->pairs_size = nrec;
+    resistance->springs_size = nspr;
+  }
   const double inv_v = 1.0 / s.box.volume();
   out.stress_lubrication = sl * inv_v;
   out.stress_contact = sc * inv_v;

@@ -12,32 +12,28 @@
 
 namespace shearfarm {
 
-// A lubricating pair handed to implicit integrators, which take its lubrication resistances at
-// their own (mid-step) configuration of it.
-struct ResistancePair {
-  int i, j;
-  int contact = -1;  // index of the pair in the neighbour list when its springs are recorded, else -1
-  int spring = -1;   // then the index of its SpringRecord
-  Vec3 r;            // separation r_j - r_i (minimum image) at x^n
-  double h = 0;      // gap
-};
 // The sticking tangential spring of a recorded pair under the implicit midpoint (or trapezoidal)
 // rule: spring_dt/4 (spring_dt/2) times its stiffness kt on the contact-point slip, in the
 // resistance form (Y^A, Y^B, Y^C), so that an integrator takes the part of the spring force that
 // depends on the new velocity with it; and the start-of-step slip (zero with the trapezoidal
 // rule), which completes the force and the spring's advance.
 struct SpringRecord {
+  int pair = 0;      // the recorded pair (index into ResistanceRecord's columns)
+  int contact = 0;   // its index in the neighbour list, where its spring is kept
   Resistance stiffness{};
   Vec3 slip0 = Vec3::Zero();
 };
-// The record of one force computation: its lubricating pairs, in list order, and the springs of
-// those in contact, apart (a few of them), so that the passes over all pairs read little. The
-// arrays grow and never shrink (nothing is allocated per step); the first `pairs_size` pairs are
-// valid, and the springs they index.
+// The record of one force computation for implicit integrators, which take the lubrication
+// resistances at their own (mid-step) configuration of each pair: its lubricating pairs in list
+// order, one column per quantity (copied from the pair loop's blocks in loops that vectorise),
+// and apart the sticking springs of those in contact (a few of them), in pair order. The columns
+// grow and never shrink (nothing is allocated per step); the first `pairs_size` pairs and
+// `springs_size` springs are valid.
 struct ResistanceRecord {
-  std::vector<ResistancePair> pairs;
+  std::vector<int> i, j, coef;        // particles, and the index of their PairCoefficients
+  std::vector<double> rx, ry, rz, h;  // separation r_j - r_i (minimum image) at x^n, and the gap
   std::vector<SpringRecord> springs;
-  std::size_t pairs_size = 0;
+  std::size_t pairs_size = 0, springs_size = 0;
 };
 
 struct ForceResult {
@@ -151,6 +147,8 @@ class ForceModel {
   const PairCoefficients& coefficients(int i, int j) const {
     return table_[species_[i] * nspecies_ + species_[j]];
   }
+  // The coefficients of a ResistanceRecord's coefficient index.
+  const PairCoefficients& coefficients(int index) const { return table_[index]; }
 
  private:
   template <bool Friction, bool Rotation, bool Midpoint>

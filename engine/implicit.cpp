@@ -1,6 +1,6 @@
 // Implicit hydrodynamics: drag and the full pairwise lubrication resistance are taken at the
-// new velocity (DESIGN.md §1; the lubricating pairs come from ForceModel as ResistancePair
-// records). In non-affine variables u~ = u - U_inf(x), w~ = w - W_inf:
+// new velocity (DESIGN.md §1; the lubricating pairs come from ForceModel in a ResistanceRecord
+// of columns). In non-affine variables u~ = u - U_inf(x), w~ = w - W_inf:
 //   (M/dt + R_drag + R_lub(x^m) + dt K(x^n)) U~(n+1) = M/dt U~old + F_c(x^n) + F_imposed(x^m)
 // where F_imposed is the lubrication (and spring) force of the imposed relative motion
 // (-g r_z, W_inf) and U~old = U(n) - U_inf(x^n, t^{n+1}). The lubrication is taken at the mid-step
@@ -104,8 +104,7 @@ class Implicit final : public Integrator {
     self_.resize(n);
     blocks_.assign(n, DiagonalSums{});
     const std::size_t npairs = record_.pairs_size;
-    couplings_.resize(npairs);
-    contact_pairs_.clear();
+    couplings_.resize(npairs, record_);
     // Mass and moment of inertia over dt, in a loop of their own that vectorises (its divisions
     // held the loop below when it took them one particle at a time).
     inertia_.resize(2 * static_cast<std::size_t>(n));
@@ -136,14 +135,21 @@ class Implicit final : public Integrator {
     mid_step_geometry(ctx, gx, gy, npairs);
     // The lubrication resistances at the mid-step gaps, and the operator's pairs and diagonal blocks.
     DiagonalRun run(blocks_);
+    // The sticking springs are in pair order: the next one's pair, or -1 after the last.
+    const SpringRecord* spring = record_.springs.data();
+    const SpringRecord* const springs_end = spring + record_.springs_size;
+    std::size_t spring_pair = spring < springs_end ? static_cast<std::size_t>(spring->pair) : npairs;
     for (std::size_t m = 0; m < npairs; ++m) {
-      const ResistancePair& p = record_.pairs[m];
       const Resistance lub = Lubrication::resistance_with(*mid_.coef[m], mid_.xa_over_xi[m], mid_.lg[m]);
-      if (p.spring >= 0) contact_pairs_.push_back(static_cast<int>(m));
-      const Resistance total = p.spring >= 0 ? lub + record_.springs[p.spring].stiffness : lub;
-      couplings_.set(m, p.i, p.j, total);
+      Resistance total = lub;
+      if (m == spring_pair) {
+        total = lub + spring->stiffness;
+        ++spring;
+        spring_pair = spring < springs_end ? static_cast<std::size_t>(spring->pair) : npairs;
+      }
+      couplings_.total.set(m, total);
       const double nrm[3] = {mid_.nx[m], mid_.ny[m], mid_.nz[m]};
-      run.add(p.i, p.j, nrm, total);
+      run.add(record_.i[m], record_.j[m], nrm, total);
     }
     run.finish();
     // The first residual. At a phase's first step, every scale_period_ steps, and whenever the
@@ -228,22 +234,19 @@ class Implicit final : public Integrator {
       yc_ii[m] = r.yc_ii, yc_jj[m] = r.yc_jj, yc_ij[m] = r.yc_ij;
     }
   };
-  // The pairs as the operator sees them: the particles and the total resistance (lubrication plus
-  // the springs' implicit part); the mid-step normals are those of MidStep.
+  // The pairs as the operator sees them: the particles (the record's columns) and the total
+  // resistance (lubrication plus the springs' implicit part); the mid-step normals are those of
+  // MidStep.
   struct Couplings {
     std::size_t size = 0;
-    std::vector<int> i, j;
+    const int* i = nullptr;
+    const int* j = nullptr;
     ResistanceColumns total;
-    void resize(std::size_t n) {
+    void resize(std::size_t n, const ResistanceRecord& record) {
       size = n;
-      for (auto* v : {&i, &j})
-        if (v->size() < n) v->resize(n);
+      i = record.i.data();
+      j = record.j.data();
       total.resize(n);
-    }
-    void set(std::size_t m, int pi, int pj, const Resistance& r) {
-      i[m] = pi;
-      j[m] = pj;
-      total.set(m, r);
     }
   };
   // Scratch of the operator's blocks of pairs: the pair forces and torques to scatter.
@@ -305,12 +308,11 @@ class Implicit final : public Integrator {
   // velocities). Gap, normal and lubrication resistances follow from it, as in ForceModel.
   struct MidStep {
     std::vector<double> x, y, z, d2, sum, two_over_sum, nx, ny, nz, h, xi, lg;
-    std::vector<double> rx, ry, rz;   // the separation at x^n, which the stress takes
     std::vector<double> xa_inv, xa_over_xi;   // the 1/xi term of X^A: its coefficient, and the term
 
     std::vector<const PairCoefficients*> coef;
     void resize(std::size_t n) {
-      for (auto* v : {&x, &y, &z, &d2, &sum, &two_over_sum, &nx, &ny, &nz, &h, &xi, &lg, &rx, &ry, &rz, &xa_inv, &xa_over_xi})
+      for (auto* v : {&x, &y, &z, &d2, &sum, &two_over_sum, &nx, &ny, &nz, &h, &xi, &lg, &xa_inv, &xa_over_xi})
         if (v->size() < n) v->resize(n);
       if (coef.size() < n) coef.resize(n);
     }
@@ -319,21 +321,19 @@ class Implicit final : public Integrator {
     mid_.resize(npairs);
     const double half_dt = 0.5 * ctx.dt;
     const Eigen::VectorXd& u = guess_;   // the warm start
+    const ResistanceRecord& rec = record_;
     for (std::size_t m = 0; m < npairs; ++m) {
-      const ResistancePair& p = record_.pairs[m];
-      const double* ui = u.data() + 6 * p.i;
-      const double* uj = u.data() + 6 * p.j;
-      const double x = p.r.x() + 0.5 * gx * p.r.z() + half_dt * (uj[0] - ui[0]);
-      const double y = p.r.y() + 0.5 * gy * p.r.z() + half_dt * (uj[1] - ui[1]);
-      const double z = p.r.z() + half_dt * (uj[2] - ui[2]);
+      const double* ui = u.data() + 6 * rec.i[m];
+      const double* uj = u.data() + 6 * rec.j[m];
+      const double rx = rec.rx[m], ry = rec.ry[m], rz = rec.rz[m];
+      const double x = rx + 0.5 * gx * rz + half_dt * (uj[0] - ui[0]);
+      const double y = ry + 0.5 * gy * rz + half_dt * (uj[1] - ui[1]);
+      const double z = rz + half_dt * (uj[2] - ui[2]);
       mid_.x[m] = x;
       mid_.y[m] = y;
       mid_.z[m] = z;
-      mid_.rx[m] = p.r.x();
-      mid_.ry[m] = p.r.y();
-      mid_.rz[m] = p.r.z();
       mid_.d2[m] = (x * x + y * y) + z * z;
-      const PairCoefficients& c = ctx.forces.coefficients(p.i, p.j);
+      const PairCoefficients& c = ctx.forces.coefficients(rec.coef[m]);
       mid_.coef[m] = &c;
       mid_.sum[m] = c.sum;
       mid_.two_over_sum[m] = c.two_over_sum;
@@ -512,7 +512,7 @@ class Implicit final : public Integrator {
             b.tjx[k] = Tj[0], b.tjy[k] = Tj[1], b.tjz[k] = Tj[2];
           }
         }
-        if (stress[set]) stress[set]->add(b, mid_.rx.data() + m0, mid_.ry.data() + m0, mid_.rz.data() + m0, nb);
+        if (stress[set]) stress[set]->add(b, record_.rx.data() + m0, record_.ry.data() + m0, record_.rz.data() + m0, nb);
       };
       forces(std::integral_constant<int, 0>{});
       if constexpr (Sets == 2) forces(std::integral_constant<int, 1>{});
@@ -545,8 +545,8 @@ class Implicit final : public Integrator {
   void gather_block(OperatorBlock& b, std::size_t m0, int nb, const double* xp) const {
     int k = 0;
 #if defined(__AVX2__)
-    const int* ci = couplings_.i.data() + m0;
-    const int* cj = couplings_.j.data() + m0;
+    const int* ci = couplings_.i + m0;
+    const int* cj = couplings_.j + m0;
     auto columns2 = [](const double* p0, const double* p1, const double* p2, const double* p3, __m256d& c0, __m256d& c1) {
       const __m256d a = _mm256_insertf128_pd(_mm256_castpd128_pd256(_mm_loadu_pd(p0)), _mm_loadu_pd(p2), 1);
       const __m256d c = _mm256_insertf128_pd(_mm256_castpd128_pd256(_mm_loadu_pd(p1)), _mm_loadu_pd(p3), 1);
@@ -597,7 +597,7 @@ class Implicit final : public Integrator {
   template <bool Rotation>
   [[gnu::always_inline]] void imposed_velocities(std::size_t m, const double* rate, const double* w_inf, double* v,
                                                  double* wi, double* wj) const {
-    const double rz = mid_.rz[m];
+    const double rz = record_.rz[m];
     v[0] = -rate[0] * rz, v[1] = -rate[1] * rz, v[2] = 0.0;
     if constexpr (Rotation)
       for (int a = 0; a < 3; ++a) wi[a] = wj[a] = w_inf[a];
@@ -634,8 +634,8 @@ class Implicit final : public Integrator {
     int k = 0;
 #if defined(__AVX2__)
     if constexpr (Rotation) {
-      const int* ci = couplings_.i.data() + m0;
-      const int* cj = couplings_.j.data() + m0;
+      const int* ci = couplings_.i + m0;
+      const int* cj = couplings_.j + m0;
       const __m256d sign = _mm256_set1_pd(-0.0);
       // rows[q] = (c0, c1) of pair q.
       auto pairs2 = [](__m256d c0, __m256d c1, __m128d* rows) {
@@ -790,23 +790,24 @@ class Implicit final : public Integrator {
     auto& springs = ctx.neighbours.springs();
     const bool friction = ctx.forces.friction();
     const double* u = guess_.data();
-    for (const int m : contact_pairs_) {
-      const ResistancePair& p = record_.pairs[m];
-      const double* ui = u + 6 * p.i;
-      const double* uj = u + 6 * p.j;
-      const double rz = p.r.z();
+    const ResistanceRecord& rec = record_;
+    for (std::size_t q = 0; q < rec.springs_size; ++q) {
+      const SpringRecord& spring = rec.springs[q];
+      const int m = spring.pair, i = rec.i[m], j = rec.j[m];
+      const double* ui = u + 6 * i;
+      const double* uj = u + 6 * j;
+      const double rz = rec.rz[m];
       const Vec3 v((ui[0] - uj[0]) + -sh1.rate[0] * rz, (ui[1] - uj[1]) + -sh1.rate[1] * rz, (ui[2] - uj[2]) + 0.0);
       const Vec3 wi = Rotation ? Vec3(ui[3] + w_inf.x(), ui[4] + w_inf.y(), ui[5] + w_inf.z()) : Vec3::Zero();
       const Vec3 wj = Rotation ? Vec3(uj[3] + w_inf.x(), uj[4] + w_inf.y(), uj[5] + w_inf.z()) : Vec3::Zero();
       const Vec3 nrm(mid_.nx[m], mid_.ny[m], mid_.nz[m]);   // the mid-step normal
       Vec3 Fi, Ti, Tj;
-      const SpringRecord& spring = record_.springs[p.spring];
       Lubrication::apply<Rotation>(spring.stiffness, nrm, v, wi, wj, Fi, Ti, Tj);
-      sc.noalias() += Fi * p.r.transpose();
+      sc.noalias() += Fi * Vec3(rec.rx[m], rec.ry[m], rz).transpose();
       if (friction) {
-        const Vec3 slip = v + (s.radius[p.i] * wi + s.radius[p.j] * wj).cross(nrm);
-        if (inertialess_) contact.advance_trapezoidal(nrm, p.h, slip, dt, springs[p.contact]);
-        else contact.advance_midpoint(nrm, p.h, spring.slip0, slip, dt, springs[p.contact]);
+        const Vec3 slip = v + (s.radius[i] * wi + s.radius[j] * wj).cross(nrm);
+        if (inertialess_) contact.advance_trapezoidal(nrm, rec.h[m], slip, dt, springs[spring.contact]);
+        else contact.advance_midpoint(nrm, rec.h[m], spring.slip0, slip, dt, springs[spring.contact]);
       }
     }
     sl = pair_stress_ - sc;
@@ -967,7 +968,6 @@ class Implicit final : public Integrator {
   std::vector<std::array<double, 2>> self_;
   std::vector<double> inertia_;   // per particle m/dt, then I/dt (zero without inertia)
   Couplings couplings_;
-  std::vector<int> contact_pairs_;   // the pairs with a spring record, in pair order
   mutable Blocks op_;
   StressLanes lanes_;
   Mat3 pair_stress_ = Mat3::Zero();   // sum of F r^T of the new velocities on the total resistance
