@@ -140,7 +140,8 @@ class Implicit final : public Integrator {
     const SpringRecord* const springs_end = spring + record_.springs_size;
     std::size_t spring_pair = spring < springs_end ? static_cast<std::size_t>(spring->pair) : npairs;
     for (std::size_t m = 0; m < npairs; ++m) {
-      const Resistance lub = Lubrication::resistance_with(*mid_.coef[m], mid_.xa_over_xi[m], mid_.lg[m]);
+      const Resistance lub =
+          Lubrication::resistance_with(ctx.forces.coefficients(record_.coef[m]), mid_.xa_over_xi[m], mid_.lg[m]);
       Resistance total = lub;
       if (m == spring_pair) {
         total = lub + spring->stiffness;
@@ -310,41 +311,72 @@ class Implicit final : public Integrator {
     std::vector<double> x, y, z, d2, sum, two_over_sum, nx, ny, nz, h, xi, lg;
     std::vector<double> xa_inv, xa_over_xi;   // the 1/xi term of X^A: its coefficient, and the term
 
-    std::vector<const PairCoefficients*> coef;
     void resize(std::size_t n) {
       for (auto* v : {&x, &y, &z, &d2, &sum, &two_over_sum, &nx, &ny, &nz, &h, &xi, &lg, &xa_inv, &xa_over_xi})
         if (v->size() < n) v->resize(n);
-      if (coef.size() < n) coef.resize(n);
     }
   };
   void mid_step_geometry(const StepContext& ctx, double gx, double gy, std::size_t npairs) {
     mid_.resize(npairs);
     const double half_dt = 0.5 * ctx.dt;
-    const Eigen::VectorXd& u = guess_;   // the warm start
+    // With AVX2 four pairs at a time: each particle's velocity read as one vector and the four
+    // transposed into columns (as gather_block does), the same operations in the same order.
+    const double* u = guess_.data();   // the warm start
     const ResistanceRecord& rec = record_;
-    for (std::size_t m = 0; m < npairs; ++m) {
-      const double* ui = u.data() + 6 * rec.i[m];
-      const double* uj = u.data() + 6 * rec.j[m];
-      const double rx = rec.rx[m], ry = rec.ry[m], rz = rec.rz[m];
-      const double x = rx + 0.5 * gx * rz + half_dt * (uj[0] - ui[0]);
-      const double y = ry + 0.5 * gy * rz + half_dt * (uj[1] - ui[1]);
-      const double z = rz + half_dt * (uj[2] - ui[2]);
-      mid_.x[m] = x;
-      mid_.y[m] = y;
-      mid_.z[m] = z;
-      mid_.d2[m] = (x * x + y * y) + z * z;
-      const PairCoefficients& c = ctx.forces.coefficients(rec.coef[m]);
-      mid_.coef[m] = &c;
-      mid_.sum[m] = c.sum;
-      mid_.two_over_sum[m] = c.two_over_sum;
-      mid_.xa_inv[m] = c.xa_inv;
+    const int *ri = rec.i.data(), *rj = rec.j.data(), *coef = rec.coef.data();
+    const double *rx = rec.rx.data(), *ry = rec.ry.data(), *rz = rec.rz.data();
+    const PairCoefficients* table = &ctx.forces.coefficients(0);
+    double *mx = mid_.x.data(), *my = mid_.y.data(), *mz = mid_.z.data(), *d2 = mid_.d2.data(), *sum = mid_.sum.data(),
+           *two_over_sum = mid_.two_over_sum.data(), *xa_inv = mid_.xa_inv.data();
+    const int np = static_cast<int>(npairs);
+    int m = 0;
+#if defined(__AVX2__)
+    {
+      const __m256d hgx = _mm256_set1_pd(0.5 * gx), hgy = _mm256_set1_pd(0.5 * gy), hdt = _mm256_set1_pd(half_dt);
+      for (; m + 4 <= np; m += 4) {
+        __m256d ti[4], tj[4];
+        simd::transpose4(_mm256_loadu_pd(u + 6 * ri[m]), _mm256_loadu_pd(u + 6 * ri[m + 1]),
+                         _mm256_loadu_pd(u + 6 * ri[m + 2]), _mm256_loadu_pd(u + 6 * ri[m + 3]), ti);
+        simd::transpose4(_mm256_loadu_pd(u + 6 * rj[m]), _mm256_loadu_pd(u + 6 * rj[m + 1]),
+                         _mm256_loadu_pd(u + 6 * rj[m + 2]), _mm256_loadu_pd(u + 6 * rj[m + 3]), tj);
+        const __m256d z0 = _mm256_loadu_pd(rz + m);
+        const __m256d x = _mm256_add_pd(_mm256_add_pd(_mm256_loadu_pd(rx + m), _mm256_mul_pd(hgx, z0)),
+                                        _mm256_mul_pd(hdt, _mm256_sub_pd(tj[0], ti[0])));
+        const __m256d y = _mm256_add_pd(_mm256_add_pd(_mm256_loadu_pd(ry + m), _mm256_mul_pd(hgy, z0)),
+                                        _mm256_mul_pd(hdt, _mm256_sub_pd(tj[1], ti[1])));
+        const __m256d z = _mm256_add_pd(z0, _mm256_mul_pd(hdt, _mm256_sub_pd(tj[2], ti[2])));
+        _mm256_storeu_pd(mx + m, x);
+        _mm256_storeu_pd(my + m, y);
+        _mm256_storeu_pd(mz + m, z);
+        _mm256_storeu_pd(d2 + m, _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(x, x), _mm256_mul_pd(y, y)), _mm256_mul_pd(z, z)));
+        const PairCoefficients *c0 = table + coef[m], *c1 = table + coef[m + 1], *c2 = table + coef[m + 2],
+                               *c3 = table + coef[m + 3];
+        _mm256_storeu_pd(sum + m, _mm256_setr_pd(c0->sum, c1->sum, c2->sum, c3->sum));
+        _mm256_storeu_pd(two_over_sum + m, _mm256_setr_pd(c0->two_over_sum, c1->two_over_sum, c2->two_over_sum, c3->two_over_sum));
+        _mm256_storeu_pd(xa_inv + m, _mm256_setr_pd(c0->xa_inv, c1->xa_inv, c2->xa_inv, c3->xa_inv));
+      }
+    }
+#endif
+    for (; m < np; ++m) {
+      const double* ui = u + 6 * ri[m];
+      const double* uj = u + 6 * rj[m];
+      const double x = rx[m] + 0.5 * gx * rz[m] + half_dt * (uj[0] - ui[0]);
+      const double y = ry[m] + 0.5 * gy * rz[m] + half_dt * (uj[1] - ui[1]);
+      const double z = rz[m] + half_dt * (uj[2] - ui[2]);
+      mx[m] = x;
+      my[m] = y;
+      mz[m] = z;
+      d2[m] = (x * x + y * y) + z * z;
+      const PairCoefficients& c = table[coef[m]];
+      sum[m] = c.sum;
+      two_over_sum[m] = c.two_over_sum;
+      xa_inv[m] = c.xa_inv;
     }
     pair_geometry(static_cast<int>(npairs), mid_.x.data(), mid_.y.data(), mid_.z.data(), mid_.d2.data(), mid_.sum.data(),
                   mid_.two_over_sum.data(), ctx.forces.lubrication().h_in, mid_.nx.data(), mid_.ny.data(),
                   mid_.nz.data(), mid_.h.data(), mid_.xi.data(), mid_.lg.data());
     // X^A's divisions here, in a loop that vectorises, rather than one by one in the step's pair
     // loop (Lubrication::resistance_with).
-    const double* xa_inv = mid_.xa_inv.data();
     const double* xi = mid_.xi.data();
     double* xa_over_xi = mid_.xa_over_xi.data();
     for (std::size_t m = 0; m < npairs; ++m) xa_over_xi[m] = xa_inv[m] / xi[m];
