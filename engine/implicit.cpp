@@ -135,7 +135,7 @@ class Implicit final : public Integrator {
     mid_step_geometry(ctx, gx, gy, npairs);
     // The lubrication resistances at the mid-step gaps, and the operator's pairs and diagonal blocks.
     DiagonalRun run(blocks_);
-    // The sticking springs are in pair order: the next one's pair, or -1 after the last.
+    // The sticking springs are in pair order: the next one's pair, or npairs after the last.
     const SpringRecord* spring = record_.springs.data();
     const SpringRecord* const springs_end = spring + record_.springs_size;
     std::size_t spring_pair = spring < springs_end ? static_cast<std::size_t>(spring->pair) : npairs;
