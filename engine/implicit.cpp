@@ -379,7 +379,7 @@ class Implicit final : public Integrator {
     // loop (Lubrication::resistance_with).
     const double* xi = mid_.xi.data();
     double* xa_over_xi = mid_.xa_over_xi.data();
-    for (std::size_t m = 0; m < npairs; ++m) xa_over_xi[m] = xa_inv[m] / xi[m];
+    for (std::size_t q = 0; q < npairs; ++q) xa_over_xi[q] = xa_inv[q] / xi[q];
   }
   // The warm start of the solve, from the linear extrapolation of the last two solutions (the
   // non-affine velocities change smoothly): it needs half the iterations of the last solution
