@@ -42,6 +42,7 @@
 
 #include <Eigen/Core>
 
+#include "engine/box.hpp"
 #include "engine/integrator.hpp"
 #include "engine/reduction.hpp"
 #include "engine/simd.hpp"
@@ -122,14 +123,35 @@ class Implicit final : public Integrator {
         mr_of[i] = inertialess ? 0.0 : inert / dt;
       }
     }
-    for (int i = 0; i < n; ++i) {
-      const double a = s.radius[i];
-      const double mt = inertia_[i], mr = inertia_[n + i];
-      self_[i] = {mt + StokesDrag::translation(a), mr + (rot ? StokesDrag::rotation(a) : 1.0)};
-      const Vec3 u_old = s.vel[i] - ForceModel::flow_velocity(sh1, s.pos[i].z(), L);
-      const Vec3 w_old = rot ? Vec3(s.spin[i] - w_inf) : Vec3::Zero();
-      b_.segment<3>(6 * i) = mt * u_old + out_.force[i];
-      b_.segment<3>(6 * i + 3) = rot ? Vec3(mr * w_old + out_.torque[i]) : Vec3::Zero();
+    // The diagonal and the right-hand side M/dt U~old + F_c, U~old = U(n) - U_inf(x^n, t1): over
+    // flat components (ForceModel::flow_velocity and flow_spin written out), in a loop that
+    // vectorises.
+    {
+      const double* radius = s.radius.data();
+      const double* pos = flat(s.pos);
+      const double* vel = flat(s.vel);
+      const double* spin = flat(s.spin);
+      const double* f = flat(out_.force);
+      const double* t = flat(out_.torque);
+      const double* mt_of = inertia_.data();
+      const double* mr_of = inertia_.data() + n;
+      double* self = reinterpret_cast<double*>(self_.data());
+      double* b = b_.data();
+      const double g0 = sh1.rate[0], g1 = sh1.rate[1], half_l = 0.5 * L;
+      const double wx = w_inf.x(), wy = w_inf.y(), wz = w_inf.z();
+#pragma GCC ivdep
+      for (int i = 0; i < n; ++i) {
+        const double a = radius[i], mt = mt_of[i], mr = mr_of[i];
+        self[2 * i] = mt + StokesDrag::translation(a);
+        self[2 * i + 1] = mr + (rot ? StokesDrag::rotation(a) : 1.0);
+        const double zc = pos[3 * i + 2] - half_l;
+        b[6 * i] = mt * (vel[3 * i] - g0 * zc) + f[3 * i];
+        b[6 * i + 1] = mt * (vel[3 * i + 1] - g1 * zc) + f[3 * i + 1];
+        b[6 * i + 2] = mt * (vel[3 * i + 2] - 0.0) + f[3 * i + 2];
+        b[6 * i + 3] = rot ? mr * (spin[3 * i] - wx) + t[3 * i] : 0.0;
+        b[6 * i + 4] = rot ? mr * (spin[3 * i + 1] - wy) + t[3 * i + 1] : 0.0;
+        b[6 * i + 5] = rot ? mr * (spin[3 * i + 2] - wz) + t[3 * i + 2] : 0.0;
+      }
     }
     warm_start(n, ctx.dt_ratio);
     mid_step_geometry(ctx, gx, gy, npairs);
@@ -181,9 +203,18 @@ class Implicit final : public Integrator {
 
     // Advance positions: exact affine strain increment plus the non-affine motion.
     dx_.resize(n);
-    for (int i = 0; i < n; ++i) {
-      const double zc = s.pos[i].z() - 0.5 * L;
-      dx_[i] = dt * Vec3(guess_.segment<3>(6 * i)) + Vec3(gx * zc, gy * zc, 0.0);
+    {
+      const double* u = guess_.data();
+      const double* pos = flat(s.pos);
+      double* dx = flat(dx_);
+      const double half_l = 0.5 * L;
+#pragma GCC ivdep
+      for (int i = 0; i < n; ++i) {
+        const double zc = pos[3 * i + 2] - half_l;
+        dx[3 * i] = dt * u[6 * i] + gx * zc;
+        dx[3 * i + 1] = dt * u[6 * i + 1] + gy * zc;
+        dx[3 * i + 2] = dt * u[6 * i + 2] + 0.0;
+      }
     }
     // Stresses of the new velocities; the tangential springs advance (stress_and_springs).
     Mat3 sl = Mat3::Zero(), sc = Mat3::Zero();
@@ -193,9 +224,24 @@ class Implicit final : public Integrator {
     const StepStress stress{sl * inv_v, out_.stress_contact + sc * inv_v, out_.contacts, 0.5 * dt};
 
     move_particles(ctx, dx_, sh0, sh1, t1, kz_);
-    for (int i = 0; i < n; ++i) {
-      s.vel[i] = Vec3(guess_.segment<3>(6 * i)) + ForceModel::flow_velocity(sh1, s.pos[i].z(), L);
-      s.spin[i] = rot ? Vec3(Vec3(guess_.segment<3>(6 * i + 3)) + w_inf) : Vec3::Zero();
+    // The new velocities and spins, U~ + U_inf at the new positions, over flat components.
+    {
+      const double* u = guess_.data();
+      const double* pos = flat(s.pos);
+      double* vel = flat(s.vel);
+      double* spin = flat(s.spin);
+      const double g0 = sh1.rate[0], g1 = sh1.rate[1], half_l = 0.5 * L;
+      const double wx = w_inf.x(), wy = w_inf.y(), wz = w_inf.z();
+#pragma GCC ivdep
+      for (int i = 0; i < n; ++i) {
+        const double zc = pos[3 * i + 2] - half_l;
+        vel[3 * i] = u[6 * i] + g0 * zc;
+        vel[3 * i + 1] = u[6 * i + 1] + g1 * zc;
+        vel[3 * i + 2] = u[6 * i + 2] + 0.0;
+        spin[3 * i] = rot ? u[6 * i + 3] + wx : 0.0;
+        spin[3 * i + 1] = rot ? u[6 * i + 4] + wy : 0.0;
+        spin[3 * i + 2] = rot ? u[6 * i + 5] + wz : 0.0;
+      }
     }
     return stress;
   }
