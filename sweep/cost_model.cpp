@@ -12,16 +12,16 @@ namespace {
 
 // Relative cost of a step per integrator (implicit ones solve a linear system every step),
 // against the explicit 39.7 us/step at phi 0.5, mu 0.5, N = 500 (x86-64-v4 build, AMD EPYC of the
-// Zen 5 class), at the steps with friction. Implicit: 3.05, the factor of 3.3 fitted to the
-// paper-length runs of a version before (phi 0.5, mu 0.5, gamma0 1, sheared steady states, one at
-// a time: 156.5 us per stretched OS step and 160.2 us per RS step, 1.04 and 0.96 of it with
-// stretch_factor and protocol_factor below) times 0.92, this version's cost per step against that
-// version's in alternating runs (docs/performance.md); its paper-length OS run took 146.8 us per
-// step in a noisy hour, 1.06 of it (a version before that, 9% dearer per step: the fixed-step OS
-// run 139.2 us, 3.5 times; on the machines of earlier versions 237 against 53 us, 4.5). Inertialess 3.5-4.9 with friction and
-// 3.3-3.9 without (bench_step, settled random packings, all in one run, phi 0.40-0.55, the version
-// before; without friction at its twice longer step, divided by solve_factor's sqrt(2)).
-constexpr std::array<double, 3> integrator_factor = {1.0, 3.05, 4.3};   // explicit, implicit, inertialess
+// Zen 5 class), at the steps with friction. Implicit: fitted to this version's paper-length runs
+// (phi 0.5, mu 0.5, gamma0 1, sheared steady states, one at a time, in the quietest hour of its
+// session): 145.7 us per stretched OS step and 150.1 us per RS step, 1.03 and 0.97 of this factor
+// with stretch_factor and protocol_factor below (the version before, in the same hour: 147.0 and
+// 153.6 us, against its factor of 3.3; a version before that, 9% dearer per step: the fixed-step
+// OS run 139.2 us, 3.5 times; on the machines of earlier versions 237 against 53 us, 4.5).
+// Inertialess 3.5-4.9 with friction and 3.3-3.9 without (bench_step, settled random packings, all
+// in one run, phi 0.40-0.55, a version before; without friction at its twice longer step, divided
+// by solve_factor's sqrt(2)).
+constexpr std::array<double, 3> integrator_factor = {1.0, 3.15, 4.3};   // explicit, implicit, inertialess
 
 // Neighbours and contacts per particle grow with the volume fraction; friction adds the
 // tangential-spring bookkeeping.
