@@ -106,42 +106,29 @@ class Implicit final : public Integrator {
     blocks_.assign(n, DiagonalSums{});
     const std::size_t npairs = record_.pairs_size;
     couplings_.resize(npairs, record_);
-    // Mass and moment of inertia over dt, in a loop of their own that vectorises (its divisions
-    // held the loop below when it took them one particle at a time).
-    inertia_.resize(2 * static_cast<std::size_t>(n));
+    // The diagonal (mass and moment of inertia over dt, zero without inertia, plus drag) and the
+    // right-hand side M/dt U~old + F_c, U~old = U(n) - U_inf(x^n, t1): over flat components
+    // (ForceModel::flow_velocity and flow_spin written out), in a loop that vectorises, its
+    // divisions included.
     {
       const bool inertialess = inertialess_;
       const double density = ctx.density;
-      const double* radius = s.radius.data();
-      double* mt_of = inertia_.data();
-      double* mr_of = inertia_.data() + n;
-      for (int i = 0; i < n; ++i) {
-        const double a = radius[i];
-        const double m = 4.0 / 3.0 * defaults::pi * a * a * a * density;
-        const double inert = 0.4 * m * a * a;
-        mt_of[i] = inertialess ? 0.0 : m / dt;
-        mr_of[i] = inertialess ? 0.0 : inert / dt;
-      }
-    }
-    // The diagonal and the right-hand side M/dt U~old + F_c, U~old = U(n) - U_inf(x^n, t1): over
-    // flat components (ForceModel::flow_velocity and flow_spin written out), in a loop that
-    // vectorises.
-    {
       const double* radius = s.radius.data();
       const double* pos = flat(s.pos);
       const double* vel = flat(s.vel);
       const double* spin = flat(s.spin);
       const double* f = flat(out_.force);
       const double* t = flat(out_.torque);
-      const double* mt_of = inertia_.data();
-      const double* mr_of = inertia_.data() + n;
       double* self = reinterpret_cast<double*>(self_.data());
       double* b = b_.data();
       const double g0 = sh1.rate[0], g1 = sh1.rate[1], half_l = 0.5 * L;
       const double wx = w_inf.x(), wy = w_inf.y(), wz = w_inf.z();
 #pragma GCC ivdep
       for (int i = 0; i < n; ++i) {
-        const double a = radius[i], mt = mt_of[i], mr = mr_of[i];
+        const double a = radius[i];
+        const double m = 4.0 / 3.0 * defaults::pi * a * a * a * density;
+        const double inert = 0.4 * m * a * a;
+        const double mt = inertialess ? 0.0 : m / dt, mr = inertialess ? 0.0 : inert / dt;
         self[2 * i] = mt + StokesDrag::translation(a);
         self[2 * i + 1] = mr + (rot ? StokesDrag::rotation(a) : 1.0);
         const double zc = pos[3 * i + 2] - half_l;
@@ -381,10 +368,8 @@ class Implicit final : public Integrator {
       const __m256d hgx = _mm256_set1_pd(0.5 * gx), hgy = _mm256_set1_pd(0.5 * gy), hdt = _mm256_set1_pd(half_dt);
       for (; m + 4 <= np; m += 4) {
         __m256d ti[4], tj[4];
-        simd::transpose4(_mm256_loadu_pd(u + 6 * ri[m]), _mm256_loadu_pd(u + 6 * ri[m + 1]),
-                         _mm256_loadu_pd(u + 6 * ri[m + 2]), _mm256_loadu_pd(u + 6 * ri[m + 3]), ti);
-        simd::transpose4(_mm256_loadu_pd(u + 6 * rj[m]), _mm256_loadu_pd(u + 6 * rj[m + 1]),
-                         _mm256_loadu_pd(u + 6 * rj[m + 2]), _mm256_loadu_pd(u + 6 * rj[m + 3]), tj);
+        particle_columns(u, ri + m, ti);
+        particle_columns(u, rj + m, tj);
         const __m256d z0 = _mm256_loadu_pd(rz + m);
         const __m256d x = _mm256_add_pd(_mm256_add_pd(_mm256_loadu_pd(rx + m), _mm256_mul_pd(hgx, z0)),
                                         _mm256_mul_pd(hdt, _mm256_sub_pd(tj[0], ti[0])));
@@ -611,6 +596,14 @@ class Implicit final : public Integrator {
       wj[0] = xp[j6 + 3], wj[1] = xp[j6 + 4], wj[2] = xp[j6 + 5];
     }
   }
+#if defined(__AVX2__)
+  // The first four of the six components of particles idx[0..3] in x (as the solver's vectors lay
+  // them out), transposed: out[c] holds component c of the four.
+  [[gnu::always_inline]] static void particle_columns(const double* x, const int* idx, __m256d* out) {
+    simd::transpose4(_mm256_loadu_pd(x + 6 * idx[0]), _mm256_loadu_pd(x + 6 * idx[1]), _mm256_loadu_pd(x + 6 * idx[2]),
+                     _mm256_loadu_pd(x + 6 * idx[3]), out);
+  }
+#endif
   // Row k of a block's velocity columns.
   [[gnu::always_inline]] static void column_velocities(const OperatorBlock& b, int k, double* v, double* wi, double* wj) {
     v[0] = b.vx[k], v[1] = b.vy[k], v[2] = b.vz[k];
@@ -635,8 +628,8 @@ class Implicit final : public Integrator {
       const double* xi[4] = {xp + 6 * ci[k], xp + 6 * ci[k + 1], xp + 6 * ci[k + 2], xp + 6 * ci[k + 3]};
       const double* xj[4] = {xp + 6 * cj[k], xp + 6 * cj[k + 1], xp + 6 * cj[k + 2], xp + 6 * cj[k + 3]};
       __m256d ti[4], tj[4];
-      simd::transpose4(_mm256_loadu_pd(xi[0]), _mm256_loadu_pd(xi[1]), _mm256_loadu_pd(xi[2]), _mm256_loadu_pd(xi[3]), ti);
-      simd::transpose4(_mm256_loadu_pd(xj[0]), _mm256_loadu_pd(xj[1]), _mm256_loadu_pd(xj[2]), _mm256_loadu_pd(xj[3]), tj);
+      particle_columns(xp, ci + k, ti);
+      particle_columns(xp, cj + k, tj);
       _mm256_store_pd(b.vx.data() + k, _mm256_sub_pd(ti[0], tj[0]));
       _mm256_store_pd(b.vy.data() + k, _mm256_sub_pd(ti[1], tj[1]));
       _mm256_store_pd(b.vz.data() + k, _mm256_sub_pd(ti[2], tj[2]));
@@ -1044,7 +1037,6 @@ class Implicit final : public Integrator {
   // The operator's data, laid out for its loop: per particle the translational and rotational
   // diagonal (mass/dt plus drag), per pair (Couplings) its particles and resistances.
   std::vector<std::array<double, 2>> self_;
-  std::vector<double> inertia_;   // per particle m/dt, then I/dt (zero without inertia)
   Couplings couplings_;
   mutable Blocks op_;
   StressLanes lanes_;
