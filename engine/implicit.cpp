@@ -43,6 +43,7 @@
 #include <Eigen/Core>
 
 #include "engine/box.hpp"
+#include "engine/cg_update.hpp"
 #include "engine/integrator.hpp"
 #include "engine/reduction.hpp"
 #include "engine/simd.hpp"
@@ -922,19 +923,7 @@ class Implicit final : public Integrator {
   // loop that vectorises across the triples (inv_: six columns of 2n).
   void precondition(const Eigen::VectorXd& r, Eigen::VectorXd& z) const {
     z.resize(r.size());
-    const int triples = static_cast<int>(2 * self_.size());
-    const std::size_t c = static_cast<std::size_t>(triples);
-    const double* rp = r.data();
-    double* zp = z.data();
-    const double* a = inv_.data();
-#pragma GCC ivdep
-    for (int t = 0; t < triples; ++t) {
-      const double r0 = rp[3 * t], r1 = rp[3 * t + 1], r2 = rp[3 * t + 2];
-      const double xx = a[t], yy = a[c + t], zz = a[2 * c + t], xy = a[3 * c + t], xz = a[4 * c + t], yz = a[5 * c + t];
-      zp[3 * t] = (xx * r0 + xy * r1) + xz * r2;
-      zp[3 * t + 1] = (xy * r0 + yy * r1) + yz * r2;
-      zp[3 * t + 2] = (xz * r0 + yz * r1) + zz * r2;
-    }
+    block_jacobi(2 * self_.size(), inv_.data(), r.data(), z.data());
   }
 
   // The solve's reductions in one order on every instruction set (engine/reduction.hpp), so that
@@ -966,7 +955,9 @@ class Implicit final : public Integrator {
       if (!(pap > 0)) break;
       const double alpha = rz / pap;
       double rz_new;
-      if (!fused_update(alpha, rz_new, rr)) {
+      // One pass with AVX-512 (cg_update), else the separate loops, with the same bits.
+      if (!cg_update(static_cast<std::size_t>(x.size()), alpha, p_.data(), ax_.data(), inv_.data(), x.data(), r_.data(),
+                     z_.data(), rz_new, rr)) {
         x.noalias() += alpha * p_;
         r_.noalias() -= alpha * ax_;
         precondition(r_, z_);
@@ -980,111 +971,6 @@ class Implicit final : public Integrator {
     throw InstabilityError("implicit solver did not converge: relative residual " + std::to_string(residual_norm() / bnorm) +
                            " after " + std::to_string(iterations_) + " iterations at step " + std::to_string(ctx.step) +
                            ", strain (" + std::to_string(ctx.state.strain[0]) + ", " + std::to_string(ctx.state.strain[1]) + ")");
-  }
-
-  // One iteration's vector work in one pass, where the build has AVX-512: x += alpha p,
-  // r -= alpha A p, z = D^-1 r, and the sums r.z and r.r, each element and each sum with the
-  // operations and in the order of the separate loops (Eigen's updates, precondition, dot and
-  // norm: fixed_order_sum's lanes are those of one 8-wide vector over blocks of eight), so the
-  // bits are theirs. A group of 24 components (eight triples) is three vectors; permutes take
-  // its residual to the triples' three columns, where the inverse blocks' columns apply as in
-  // precondition, and z back. Returns false where it does not apply (no AVX-512, or fewer than
-  // 24 components): the caller then runs the separate loops.
-  bool fused_update(double alpha, double& rz_out, double& rr_out) {
-#if defined(__AVX512F__)
-    const std::size_t n = static_cast<std::size_t>(r_.size());
-    const std::size_t groups = n / 24;
-    if (groups == 0) return false;
-    double* xp = guess_.data();
-    double* rp = r_.data();
-    double* zp = z_.data();
-    const double* pp = p_.data();
-    const double* ap = ax_.data();
-    const std::size_t c = n / 3;   // triples: inv_'s column stride
-    const double* inv = inv_.data();
-    const __m512d a = _mm512_set1_pd(alpha);
-    auto idx = [](long long l0, long long l1, long long l2, long long l3, long long l4, long long l5, long long l6,
-                  long long l7) { return _mm512_setr_epi64(l0, l1, l2, l3, l4, l5, l6, l7); };
-    // Component c of the group's eight triples (flat 3t + c) from the vectors R0, R1 (permutex2var)
-    // and R2 (the masked lanes).
-    const __m512i col_lo[3] = {idx(0, 3, 6, 9, 12, 15, 0, 0), idx(1, 4, 7, 10, 13, 0, 0, 0), idx(2, 5, 8, 11, 14, 0, 0, 0)};
-    const __m512i col_hi[3] = {idx(0, 0, 0, 0, 0, 0, 2, 5), idx(0, 0, 0, 0, 0, 0, 3, 6), idx(0, 0, 0, 0, 0, 1, 4, 7)};
-    const __mmask8 col_mask[3] = {0xC0, 0xE0, 0xE0};
-    // Flat vector q from the columns Z0, Z1 (permutex2var) and Z2 (the masked lanes).
-    const __m512i row_lo[3] = {idx(0, 8, 0, 1, 9, 0, 2, 10), idx(0, 3, 11, 0, 4, 12, 0, 5), idx(13, 0, 6, 14, 0, 7, 15, 0)};
-    const __m512i row_hi[3] = {idx(0, 0, 0, 0, 0, 1, 0, 0), idx(2, 0, 0, 3, 0, 0, 4, 0), idx(0, 5, 0, 0, 6, 0, 0, 7)};
-    const __mmask8 row_mask[3] = {0x24, 0x49, 0x92};
-    __m512d rz = _mm512_setzero_pd(), rr = _mm512_setzero_pd();
-    for (std::size_t g = 0; g < groups; ++g) {
-      const std::size_t k = 24 * g, t = 8 * g;
-      __m512d R[3];
-      for (int q = 0; q < 3; ++q) {
-        const std::size_t e = k + 8 * static_cast<std::size_t>(q);
-        _mm512_storeu_pd(xp + e, _mm512_add_pd(_mm512_loadu_pd(xp + e), _mm512_mul_pd(a, _mm512_loadu_pd(pp + e))));
-        R[q] = _mm512_sub_pd(_mm512_loadu_pd(rp + e), _mm512_mul_pd(a, _mm512_loadu_pd(ap + e)));
-        _mm512_storeu_pd(rp + e, R[q]);
-      }
-      __m512d r3[3];
-      for (int q = 0; q < 3; ++q)
-        r3[q] = _mm512_mask_permutexvar_pd(_mm512_permutex2var_pd(R[0], col_lo[q], R[1]), col_mask[q], col_hi[q], R[2]);
-      const __m512d xx = _mm512_loadu_pd(inv + t), yy = _mm512_loadu_pd(inv + c + t), zz = _mm512_loadu_pd(inv + 2 * c + t),
-                    xy = _mm512_loadu_pd(inv + 3 * c + t), xz = _mm512_loadu_pd(inv + 4 * c + t),
-                    yz = _mm512_loadu_pd(inv + 5 * c + t);
-      auto row = [&](__m512d u, __m512d v, __m512d w) {   // (u r0 + v r1) + w r2
-        return _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(u, r3[0]), _mm512_mul_pd(v, r3[1])), _mm512_mul_pd(w, r3[2]));
-      };
-      const __m512d z3[3] = {row(xx, xy, xz), row(xy, yy, yz), row(xz, yz, zz)};
-      for (int q = 0; q < 3; ++q) {
-        const __m512d Z =
-            _mm512_mask_permutexvar_pd(_mm512_permutex2var_pd(z3[0], row_lo[q], z3[1]), row_mask[q], row_hi[q], z3[2]);
-        _mm512_storeu_pd(zp + k + 8 * static_cast<std::size_t>(q), Z);
-        const __m512d pz = _mm512_mul_pd(R[q], Z), pr = _mm512_mul_pd(R[q], R[q]);
-        if (g == 0 && q == 0) {   // fixed_order_sum starts its lanes with the first products
-          rz = pz;
-          rr = pr;
-        } else {
-          rz = _mm512_add_pd(rz, pz);
-          rr = _mm512_add_pd(rr, pr);
-        }
-      }
-    }
-    // The components after the groups (fewer than 24, whole triples): the same updates one by one.
-    const std::size_t done = 24 * groups;
-    for (std::size_t k = done; k < n; ++k) {
-      xp[k] = xp[k] + alpha * pp[k];
-      rp[k] = rp[k] - alpha * ap[k];
-    }
-    for (std::size_t t = done / 3; t < c; ++t) {
-      const double r0 = rp[3 * t], r1 = rp[3 * t + 1], r2 = rp[3 * t + 2];
-      const double xx = inv[t], yy = inv[c + t], zz = inv[2 * c + t], xy = inv[3 * c + t], xz = inv[4 * c + t],
-                   yz = inv[5 * c + t];
-      zp[3 * t] = (xx * r0 + xy * r1) + xz * r2;
-      zp[3 * t + 1] = (xy * r0 + yy * r1) + yz * r2;
-      zp[3 * t + 2] = (xz * r0 + yz * r1) + zz * r2;
-    }
-    // The sums' lanes on, as fixed_order_sum takes them.
-    alignas(64) double lz[8], lr[8];
-    _mm512_store_pd(lz, rz);
-    _mm512_store_pd(lr, rr);
-    auto finish = [&](double* lanes, auto&& product) {
-      constexpr std::size_t P = 4;
-      const std::size_t end = n / P * P, end2 = n / (2 * P) * (2 * P);
-      for (std::size_t k = done; k < end2; k += 2 * P)
-        for (std::size_t l = 0; l < 2 * P; ++l) lanes[l] += product(k + l);
-      for (std::size_t l = 0; l < P; ++l) lanes[l] += lanes[P + l];
-      if (end > end2)
-        for (std::size_t l = 0; l < P; ++l) lanes[l] += product(end2 + l);
-      double res = (lanes[0] + lanes[2]) + (lanes[1] + lanes[3]);
-      for (std::size_t k = end; k < n; ++k) res += product(k);
-      return res;
-    };
-    rz_out = finish(lz, [&](std::size_t k) { return rp[k] * zp[k]; });
-    rr_out = finish(lr, [&](std::size_t k) { return rp[k] * rp[k]; });
-    return true;
-#else
-    (void)alpha, (void)rz_out, (void)rr_out;
-    return false;
-#endif
   }
 
   bool inertialess_;

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "engine/cg_update.hpp"
 #include "engine/protocol.hpp"
 #include "engine/reduction.hpp"
 #include "engine/scene.hpp"
@@ -205,6 +206,42 @@ TEST_CASE("the implicit solve's sums take one order whatever the instruction set
   CHECK(same_bits(fixed_order_dot(a.data(), b.data(), 3000), -0x1.afe641f0f848fp+8));
   CHECK(same_bits(fixed_order_squared_norm(a.data(), 3000), 0x1.930c060cc0fdcp+2));
   CHECK(fixed_order_dot(a.data(), b.data(), 0) == 0.0);
+}
+
+TEST_CASE("the solve's one-pass update gives the bits of its separate loops", "[engine][determinism]") {
+  // cg_update against x + alpha p, r - alpha ap, block_jacobi and the fixed-order sums, element by
+  // element, for a whole number of its 24-component groups (N = 500) and with a rest (N = 201,
+  // 1206 components). A wrong permute or lane would change z, r.z or r.r here.
+  for (const std::size_t particles : {std::size_t{500}, std::size_t{201}}) {
+    const std::size_t n = 6 * particles, triples = 2 * particles;
+    std::vector<double> p(n), ap(n), x(n), r(n), inv(6 * triples);
+    for (std::size_t k = 0; k < n; ++k) {
+      p[k] = std::sin(0.37 * static_cast<double>(k) + 0.1);
+      ap[k] = std::cos(1.3 * static_cast<double>(k)) * (1.0 + 1e-3 * static_cast<double>(k % 11));
+      x[k] = 1.0 / (static_cast<double>(k) + 3.0);
+      r[k] = std::sin(2.9 * static_cast<double>(k) + 0.5) * 1e-3;
+    }
+    for (std::size_t k = 0; k < inv.size(); ++k) inv[k] = 0.5 + std::fmod(0.618 * static_cast<double>(k), 1.0);
+    const double alpha = 0.731;
+    std::vector<double> x_ref = x, r_ref = r, z_ref(n), x_one = x, r_one = r, z_one(n);
+    for (std::size_t k = 0; k < n; ++k) {
+      x_ref[k] = x_ref[k] + alpha * p[k];
+      r_ref[k] = r_ref[k] - alpha * ap[k];
+    }
+    block_jacobi(triples, inv.data(), r_ref.data(), z_ref.data());
+    const double rz_ref = fixed_order_dot(r_ref.data(), z_ref.data(), n);
+    const double rr_ref = fixed_order_squared_norm(r_ref.data(), n);
+    double rz = 0, rr = 0;
+    if (!cg_update(n, alpha, p.data(), ap.data(), inv.data(), x_one.data(), r_one.data(), z_one.data(), rz, rr)) {
+      WARN("this build has no AVX-512: the solve runs the separate loops, and cg_update is not tested");
+      return;
+    }
+    CHECK(std::memcmp(x_one.data(), x_ref.data(), n * sizeof(double)) == 0);
+    CHECK(std::memcmp(r_one.data(), r_ref.data(), n * sizeof(double)) == 0);
+    CHECK(std::memcmp(z_one.data(), z_ref.data(), n * sizeof(double)) == 0);
+    CHECK(same_bits(rz, rz_ref));
+    CHECK(same_bits(rr, rr_ref));
+  }
 }
 
 TEST_CASE("halving the time step mid-run keeps the cycle ends and resumes exactly", "[engine][determinism][dt]") {
