@@ -12,11 +12,13 @@
 
 namespace shearfarm {
 
-// z = D^-1 r over `triples` triples, in a loop that vectorises across them.
-inline void block_jacobi(std::size_t triples, const double* inv, const double* r, double* z) {
+// z = D^-1 r over triples [first, last) of `triples` (the inverse columns' stride), in a loop
+// that vectorises across them.
+inline void block_jacobi(std::size_t first, std::size_t last, std::size_t triples, const double* inv, const double* r,
+                         double* z) {
   const std::size_t c = triples;
 #pragma GCC ivdep
-  for (std::size_t t = 0; t < triples; ++t) {
+  for (std::size_t t = first; t < last; ++t) {
     const double r0 = r[3 * t], r1 = r[3 * t + 1], r2 = r[3 * t + 2];
     const double xx = inv[t], yy = inv[c + t], zz = inv[2 * c + t], xy = inv[3 * c + t], xz = inv[4 * c + t],
                  yz = inv[5 * c + t];
@@ -24,6 +26,10 @@ inline void block_jacobi(std::size_t triples, const double* inv, const double* r
     z[3 * t + 1] = (xy * r0 + yy * r1) + yz * r2;
     z[3 * t + 2] = (xz * r0 + yz * r1) + zz * r2;
   }
+}
+// The same over all the triples.
+inline void block_jacobi(std::size_t triples, const double* inv, const double* r, double* z) {
+  block_jacobi(0, triples, triples, inv, r, z);
 }
 
 // One iteration's vector work in one pass over n components (n a multiple of 3), where the build
@@ -93,14 +99,7 @@ inline bool cg_update(std::size_t n, double alpha, const double* p, const double
     x[k] = x[k] + alpha * p[k];
     r[k] = r[k] - alpha * ap[k];
   }
-  for (std::size_t t = done / 3; t < c; ++t) {
-    const double r0 = r[3 * t], r1 = r[3 * t + 1], r2 = r[3 * t + 2];
-    const double xx = inv[t], yy = inv[c + t], zz = inv[2 * c + t], xy = inv[3 * c + t], xz = inv[4 * c + t],
-                 yz = inv[5 * c + t];
-    z[3 * t] = (xx * r0 + xy * r1) + xz * r2;
-    z[3 * t + 1] = (xy * r0 + yy * r1) + yz * r2;
-    z[3 * t + 2] = (xz * r0 + yz * r1) + zz * r2;
-  }
+  block_jacobi(done / 3, c, c, inv, r, z);
   // The sums' lanes on, as fixed_order_sum takes them.
   alignas(64) double lz[8], lr[8];
   _mm512_store_pd(lz, rz);
