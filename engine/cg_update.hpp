@@ -100,24 +100,12 @@ inline bool cg_update(std::size_t n, double alpha, const double* p, const double
     r[k] = r[k] - alpha * ap[k];
   }
   block_jacobi(done / 3, c, c, inv, r, z);
-  // The sums' lanes on, as fixed_order_sum takes them.
+  // The sums' lanes on from the blocks after the groups, as fixed_order_sum takes them.
   alignas(64) double lz[8], lr[8];
   _mm512_store_pd(lz, rz);
   _mm512_store_pd(lr, rr);
-  auto finish = [&](double* lanes, auto&& product) {
-    constexpr std::size_t P = 4;
-    const std::size_t end = n / P * P, end2 = n / (2 * P) * (2 * P);
-    for (std::size_t k = done; k < end2; k += 2 * P)
-      for (std::size_t l = 0; l < 2 * P; ++l) lanes[l] += product(k + l);
-    for (std::size_t l = 0; l < P; ++l) lanes[l] += lanes[P + l];
-    if (end > end2)
-      for (std::size_t l = 0; l < P; ++l) lanes[l] += product(end2 + l);
-    double res = (lanes[0] + lanes[2]) + (lanes[1] + lanes[3]);
-    for (std::size_t k = end; k < n; ++k) res += product(k);
-    return res;
-  };
-  rz_out = finish(lz, [&](std::size_t k) { return r[k] * z[k]; });
-  rr_out = finish(lr, [&](std::size_t k) { return r[k] * r[k]; });
+  rz_out = fixed_order_finish(lz, done, n, [&](std::size_t k) { return r[k] * z[k]; });
+  rr_out = fixed_order_finish(lr, done, n, [&](std::size_t k) { return r[k] * r[k]; });
   return true;
 #else
   (void)n, (void)alpha, (void)p, (void)ap, (void)inv, (void)x, (void)r, (void)z, (void)rz_out, (void)rr_out;

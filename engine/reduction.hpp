@@ -12,32 +12,42 @@
 
 namespace shearfarm {
 
+// The order from the blocks of eight at `from` (a multiple of eight, at least eight) on, with
+// the running lanes of the products before it: lanes[0..3] the first packet, lanes[4..7] the
+// second (a vector loop that ran the first blocks hands its lanes over here).
+template <class Product>
+double fixed_order_finish(double* lanes, std::size_t from, std::size_t n, Product&& product) {
+  constexpr std::size_t P = 4;
+  const std::size_t end = n / P * P, end2 = n / (2 * P) * (2 * P);
+  for (std::size_t k = from; k < end2; k += 2 * P)
+    for (std::size_t l = 0; l < 2 * P; ++l) lanes[l] += product(k + l);
+  for (std::size_t l = 0; l < P; ++l) lanes[l] += lanes[P + l];
+  if (end > end2)
+    for (std::size_t l = 0; l < P; ++l) lanes[l] += product(end2 + l);
+  double res = (lanes[0] + lanes[2]) + (lanes[1] + lanes[3]);
+  for (std::size_t k = end; k < n; ++k) res += product(k);
+  return res;
+}
+
 template <class Product>
 double fixed_order_sum(std::size_t n, Product&& product) {
   constexpr std::size_t P = 4;
-  const std::size_t end = n / P * P, end2 = n / (2 * P) * (2 * P);
-  if (end == 0) {
+  if (n < P) {
     if (n == 0) return 0.0;
     double res = product(0);
     for (std::size_t k = 1; k < n; ++k) res += product(k);
     return res;
   }
-  double p0[P], p1[P];
-  for (std::size_t l = 0; l < P; ++l) p0[l] = product(l);
-  if (end > P) {
-    for (std::size_t l = 0; l < P; ++l) p1[l] = product(P + l);
-    for (std::size_t k = 2 * P; k < end2; k += 2 * P)
-      for (std::size_t l = 0; l < P; ++l) {
-        p0[l] += product(k + l);
-        p1[l] += product(k + P + l);
-      }
-    for (std::size_t l = 0; l < P; ++l) p0[l] += p1[l];
-    if (end > end2)
-      for (std::size_t l = 0; l < P; ++l) p0[l] += product(end2 + l);
+  if (n < 2 * P) {   // one packet, then the rest in turn
+    double p0[P];
+    for (std::size_t l = 0; l < P; ++l) p0[l] = product(l);
+    double res = (p0[0] + p0[2]) + (p0[1] + p0[3]);
+    for (std::size_t k = P; k < n; ++k) res += product(k);
+    return res;
   }
-  double res = (p0[0] + p0[2]) + (p0[1] + p0[3]);
-  for (std::size_t k = end; k < n; ++k) res += product(k);
-  return res;
+  double lanes[2 * P];
+  for (std::size_t l = 0; l < 2 * P; ++l) lanes[l] = product(l);
+  return fixed_order_finish(lanes, 2 * P, n, product);
 }
 
 inline double fixed_order_dot(const double* a, const double* b, std::size_t n) {
