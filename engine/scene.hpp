@@ -48,6 +48,7 @@ struct SceneParameter {
   using type = T;
   std::string_view name;
   T Scene::*member;
+  T default_value;
   Limits limits;
   std::string_view unit, flag, column;
   KeyRole role;
@@ -58,7 +59,7 @@ struct SceneParameter {
 template <class Visit>
 void for_each_scene_parameter(Visit&& visit) {
 #define SHEARFARM_SCENE_VISIT(type, name, default_value, limits, unit, flag, column, role, help) \
-  visit(SceneParameter<type>{#name, &Scene::name, limits, unit, flag, column, role, help});
+  visit(SceneParameter<type>{#name, &Scene::name, default_value, limits, unit, flag, column, role, help});
   SHEARFARM_SCENE_PARAMETERS(SHEARFARM_SCENE_VISIT)
 #undef SHEARFARM_SCENE_VISIT
 }

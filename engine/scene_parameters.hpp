@@ -36,8 +36,10 @@ constexpr Limits at_least(double lo) { return {lo, inf, false, true}; }         
 
 // Which keys a parameter enters (sweep/scene_io.hpp). Every parameter names its run; those of
 // the pre-shear state (the initial packing and the physics) also name the pre-shear a run
-// starts from, which runs differing only in their measurement share.
-enum class KeyRole { state, measurement };
+// starts from, which runs differing only in their measurement share. A state parameter added
+// after the keys were frozen (state_unless_default) enters them only away from its default, so
+// that every run from before it keeps its key.
+enum class KeyRole { state, measurement, state_unless_default };
 
 // The declaration: X(type, name, default, limits, unit, flag, runs column, key role, help).
 // - limits: checked by Scene::validate() and when a grid or JSON sets the field; Scene::validate()
@@ -48,8 +50,8 @@ enum class KeyRole { state, measurement };
 // - The order is that of the scene's bytes in a simulation checkpoint (engine/simulation.cpp):
 //   add a parameter at the end, and raise its save_version. A new parameter also enters every
 //   scene's canonical parameters, and so changes every run key (tests/test_run_keys.cpp), unless
-//   it is left out at its default as normal_law is (sweep/scene_io.cpp canonical_params, and its
-//   slot in engine/simulation.cpp's scene bytes).
+//   its role is state_unless_default (and its bytes ride in an existing slot: normal_law's in
+//   the integrator's, engine/simulation.cpp).
 // Units: a1 = eta0 = rho = 1 (DESIGN.md §1); time in rho a1^2/eta0, stiffness in eta0^2/(rho a1).
 #define SHEARFARM_SCENE_PARAMETERS(X)                                                                              \
   X(Protocol, protocol, Protocol::oscillatory, limits::any, "", "--protocol", "protocol", KeyRole::measurement,    \
@@ -99,7 +101,7 @@ enum class KeyRole { state, measurement };
     "Rotational degrees of freedom; --no-rotation leaves them out")                                                \
   X(std::optional<std::string>, init_file, std::nullopt, limits::any, "", "--init", "", KeyRole::state,            \
     "Start from this configuration file instead of a random packing (sets particles and phi)")                     \
-  X(NormalLaw, normal_law, NormalLaw::linear, limits::any, "", "--normal-law", "", KeyRole::state,                 \
-    "Normal contact force: linear (kn delta, the paper's) or hertz (kn delta^3/2); linear stays out of the keys")
+  X(NormalLaw, normal_law, NormalLaw::linear, limits::any, "", "--normal-law", "", KeyRole::state_unless_default,   \
+    "Normal contact force: linear (kn delta, the paper's) or hertz (kn delta^3/2)")
 
 }  // namespace shearfarm

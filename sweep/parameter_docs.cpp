@@ -37,6 +37,7 @@ std::string keys(KeyRole role) {
   switch (role) {
     case KeyRole::state: return "run, pre-shear";
     case KeyRole::measurement: return "run";
+    case KeyRole::state_unless_default: return "run, pre-shear (unless default)";
   }
   return "";
 }
@@ -55,8 +56,9 @@ std::string parameters_markdown() {
       "and dt_stretch 1 with the explicit integrator.\n\n"
       "Keys: every parameter enters the run key (the hash that names a run, `sweep/scene_io.hpp`); those of\n"
       "the initial packing and the physics also enter the pre-shear key, which runs that differ only in their\n"
-      "measurement share. Runs column: the column of the `runs` table that holds the canonical value\n"
-      "(`params_json` holds them all).\n\n"
+      "measurement share; one added after the keys were frozen enters them only away from its default\n"
+      "(\"unless default\"), so that earlier runs keep theirs. Runs column: the column of the `runs`\n"
+      "table that holds the canonical value (`params_json` holds them all).\n\n"
       "| name | flag | default | allowed | unit | keys | runs column | meaning |\n"
       "|---|---|---|---|---|---|---|---|\n";
   const Scene defaults;

@@ -180,8 +180,9 @@ nlohmann::json canonical_params(const Scene& s) {
   j["theta0"] = s.protocol == Protocol::reversible_rotary ? json(s.theta0_value()) : json(nullptr);
   j["dt"] = s.time_step();
   j["dt_stretch"] = s.protocol == Protocol::oscillatory ? json(s.step_stretch()) : json(nullptr);
-  // The default law is left out, so that the keys of runs from before the choice stay theirs.
-  if (s.normal_law == NormalLaw::linear) j.erase("normal_law");
+  for_each_scene_parameter([&](const auto& p) {
+    if (p.role == KeyRole::state_unless_default && s.*p.member == p.default_value) j.erase(std::string(p.name));
+  });
   canonicalise_numbers(j);
   return j;
 }

@@ -118,3 +118,18 @@ TEST_CASE("the runs rows of the quick grid are pinned", "[database][keys]") {
   INFO(rows.substr(0, 600));
   CHECK(hex(rows) == "3ea879b812930ad6");
 }
+
+TEST_CASE("a parameter keyed unless at its default changes both keys only away from it", "[keys]") {
+  // normal_law is the one such parameter: the pinned keys above hold that at its default it
+  // leaves every key alone; away from it, it names another run and another pre-shear state.
+  Scene linear;
+  linear.preshear_strain = 2.0;
+  Scene hertz = linear;
+  hertz.normal_law = NormalLaw::hertz;
+  CHECK_FALSE(canonical_params(linear).contains("normal_law"));
+  CHECK(canonical_params(hertz).at("normal_law") == "hertz");
+  CHECK(run_key(hertz) != run_key(linear));
+  CHECK(preshear_key(hertz) != preshear_key(linear));
+  CHECK(canonical_scene(hertz).normal_law == NormalLaw::hertz);
+  CHECK(canonical_scene(linear).normal_law == NormalLaw::linear);
+}

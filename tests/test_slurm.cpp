@@ -1,4 +1,4 @@
-// The cluster path on a real SLURM (README "Beyond one machine"): a one-node cluster brought up by
+// The cluster path on a real SLURM (docs/cluster.md): a one-node cluster brought up by
 // scripts/slurm-local.sh runs the shipped job-array script scripts/slurm/sweep-array.sh and the
 // merge job scripts/slurm/merge.sh, as a user submits them. One task is interrupted through the
 // scheduler and resubmitted, the merge job waits for the array, and the merged database must hold
@@ -240,13 +240,13 @@ std::string sbatch(const std::string& env, const std::string& options, const std
 
 }  // namespace
 
-TEST_CASE("the README shows the job-array and merge scripts as shipped", "[slurm][readme]") {
-  const std::string readme = read_file(source / "README.md");
+TEST_CASE("docs/cluster.md shows the job-array and merge scripts as shipped", "[slurm][doc]") {
+  const std::string doc = read_file(source / "docs" / "cluster.md");
   for (const char* script : {"scripts/slurm/sweep-array.sh", "scripts/slurm/merge.sh"}) {
     const std::string text = read_file(source / script);
     INFO(script);
     REQUIRE(!text.empty());
-    CHECK(readme.find("```bash\n" + text + "```\n") != std::string::npos);
+    CHECK(doc.find("```bash\n" + text + "```\n") != std::string::npos);
   }
 }
 
