@@ -18,7 +18,8 @@ cmake --install "$build" --prefix "$prefix" > "$top/install.log" || { cat "$top/
 bin=$prefix/bin/shearfarm
 data=$prefix/share/shearfarm
 for f in "$bin" "$data/reports/make_report.py" "$data/reports/make_validation.py" \
-         "$data/reports/shearfarm_report/report.py" "$data/reports/queries/viscosity.sql" \
+         "$data/reports/shearfarm_report/report.py" "$data/reports/shearfarm_report/validation/document.py" \
+         "$data/reports/queries/viscosity.sql" \
          "$data/reports/data/work_precision.sql" "$data/schema/001_init.sql" "$data/grids/quick.toml" \
          "$data/grids/paper.toml"; do
   [ -e "$f" ] || fail "not installed: $f"
