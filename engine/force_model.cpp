@@ -105,7 +105,7 @@ namespace {
 // One-body drag: StokesDrag's force and torque in the imposed flow (ImposedFlow), written out
 // component by component over flat arrays so that the loop vectorises.
 template <bool Rotation>
-void drag_forces(const State& s, const std::vector<Vec3>& u, const std::vector<Vec3>& w, const ShearState& shear,
+[[gnu::always_inline]] inline void drag_forces(const State& s, const std::vector<Vec3>& u, const std::vector<Vec3>& w, const ShearState& shear,
                  bool drag, ForceResult& out) {
   const int n = s.size();
   double* f = flat(out.force);
@@ -303,9 +303,9 @@ template <bool Friction, bool Rotation, class Law>
         put(b.tci[c], scaled(cf.a_i, nxf));
         put(b.tcj[c], scaled(cf.a_j, nxf));
       }
-      put(b.fc[c], force);
+      b.fc[c] = vec3(force);
     } else {
-      put(b.fc[c], law.normal_force(nrm, h));
+      b.fc[c] = vec3(law.normal_force(nrm, h));
     }
   }
   sums.contacts += nc;
