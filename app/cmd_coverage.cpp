@@ -176,7 +176,8 @@ std::string cell(const Coverage& c) {
   return fmt::format("{:.0f} / {:.0f} ({:.2f})", 100 * c.within1, 100 * c.within2, c.ratio);
 }
 
-void run_coverage(const CoverageOptions& o) {
+// The scenes asked for (--scenes), lengthened by --length-factor; refuses bad flags.
+std::vector<CoverageScene> selected_scenes(const CoverageOptions& o) {
   if (o.seeds < 2) throw InputError("--seeds = " + std::to_string(o.seeds) + ": at least 2 are needed");
   o.base.validate();
   std::vector<CoverageScene> scenes;
@@ -190,22 +191,34 @@ void run_coverage(const CoverageOptions& o) {
       if (c.target_error) *c.target_error /= std::sqrt(o.length_factor);
     }
   if (scenes.empty()) throw InputError("--scenes: none of the names is a coverage scene (ss, ss-target, os-0.4, os-0.4-target, rs-0.4, os-1, rs-1, os-0.2)");
-  std::filesystem::create_directories(o.states);
+  return scenes;
+}
 
+// The state file of a seed's run. The target scene is a prefix of the same run as its untargeted
+// twin: one file for both.
+std::filesystem::path state_file(const CoverageOptions& o, const CoverageScene& c, int seed) {
+  return std::filesystem::path(o.states) /
+         fmt::format("{}-g{}-c{}-N{}-p{}-seed{}.ckpt", to_string(c.protocol), c.gamma0, c.cycles, o.base.particles, o.base.preshear_strain, seed);
+}
+
+struct SeedRuns {
+  std::vector<std::vector<std::array<SeedResult, 2>>> results;   // per scene and seed: (before, after)
+  std::vector<std::vector<int>> failed;                          // per scene: the seeds the engine stopped
+};
+
+// Every seed of every scene, over --jobs threads.
+SeedRuns run_seeds(const CoverageOptions& o, const std::vector<CoverageScene>& scenes) {
   struct Job { std::size_t scene; int seed; };
   std::vector<Job> jobs;
   for (std::size_t k = 0; k < scenes.size(); ++k)
     for (int seed = 1; seed <= o.seeds; ++seed) jobs.push_back({k, seed});
-  // Per scene and seed: (before, after) results.
-  std::vector<std::vector<std::array<SeedResult, 2>>> results(scenes.size(), std::vector<std::array<SeedResult, 2>>(o.seeds));
+  SeedRuns runs{std::vector<std::vector<std::array<SeedResult, 2>>>(scenes.size(), std::vector<std::array<SeedResult, 2>>(o.seeds)),
+                std::vector<std::vector<int>>(scenes.size())};
   std::map<std::string, std::unique_ptr<std::mutex>> file_locks;
   for (const Job& j : jobs) {
-    const CoverageScene& c = scenes[j.scene];
-    const auto file = std::filesystem::path(o.states) /
-                      fmt::format("{}-g{}-c{}-N{}-p{}-seed{}.ckpt", to_string(c.protocol), c.gamma0, c.cycles, o.base.particles, o.base.preshear_strain, j.seed);
+    const auto file = state_file(o, scenes[j.scene], j.seed);
     if (!file_locks.count(file.string())) file_locks[file.string()] = std::make_unique<std::mutex>();
   }
-  std::vector<std::vector<int>> failed(scenes.size());
   std::atomic<std::size_t> next{0};
   std::mutex io;
   std::exception_ptr failure;
@@ -215,9 +228,7 @@ void run_coverage(const CoverageOptions& o) {
         const CoverageScene& c = scenes[jobs[j].scene];
         const int seed = jobs[j].seed;
         const Scene s = scene_of(c, o, seed);
-        // The target scene is a prefix of the same run as its untargeted twin: one file for both.
-        const auto file = std::filesystem::path(o.states) /
-                          fmt::format("{}-g{}-c{}-N{}-p{}-seed{}.ckpt", to_string(c.protocol), c.gamma0, c.cycles, o.base.particles, o.base.preshear_strain, seed);
+        const auto file = state_file(o, c, seed);
         std::optional<Simulation> sim;
         {
           // Twins must not run the same seed at once.
@@ -229,14 +240,14 @@ void run_coverage(const CoverageOptions& o) {
           const BatchRule r = rule == 0 ? BatchRule::sqrt_rule : BatchRule::adaptive;
           const int n = c.target_error ? stopped_cycles(sim->cycles(), *c.target_error, c.min_cycles, r)
                                        : static_cast<int>(sim->cycles().size());
-          results[jobs[j].scene][seed - 1][rule] = seed_result(s, sim->cycles(), sim->snapshots(), n, r);
+          runs.results[jobs[j].scene][seed - 1][rule] = seed_result(s, sim->cycles(), sim->snapshots(), n, r);
         }
         std::lock_guard<std::mutex> lock(io);
         std::cerr << fmt::format("coverage: {} seed {} done ({:.0f} s)\n", c.name, seed, sim->wall_seconds());
       } catch (const std::runtime_error& e) {
         // A run the engine stops (an instability it names) is a finding of the study, not its end.
         std::lock_guard<std::mutex> lock(io);
-        failed[jobs[j].scene].push_back(jobs[j].seed);
+        runs.failed[jobs[j].scene].push_back(jobs[j].seed);
         std::cerr << fmt::format("coverage: {} seed {} failed: {}\n", scenes[jobs[j].scene].name, jobs[j].seed, e.what());
       } catch (...) {
         std::lock_guard<std::mutex> lock(io);
@@ -248,55 +259,69 @@ void run_coverage(const CoverageOptions& o) {
   for (int t = 0; t < std::max(1, o.jobs); ++t) team.emplace_back(worker);
   for (auto& t : team) t.join();
   if (failure) std::rethrow_exception(failure);
+  for (std::vector<int>& f : runs.failed) std::sort(f.begin(), f.end());   // in seed order for the table
+  return runs;
+}
 
+const char* const rule_names[2] = {"before (sqrt rule)", "after (adaptive)"};
+
+// Per rule and quantity, over the scenes but the twins: seeds within 1 and 2 errors, and seeds.
+struct Pooled {
+  std::array<std::array<int, 4>, 2> in1{}, in2{}, n{};
+};
+
+// A scene's row under one rule, its seeds added to pooled; none when no seed of it ran.
+std::optional<std::string> scene_row(const CoverageScene& scene, int rule, const std::vector<std::array<SeedResult, 2>>& results,
+                                     const std::vector<int>& failed, Pooled& pooled) {
+  // Seeds not run (--available) have no cycles and no estimates.
+  double cyc = 0;
+  int run = 0, lo = 0, hi = 0;
+  for (const std::array<SeedResult, 2>& seed : results) {
+    const int n = seed[rule].cycles;
+    if (n == 0) continue;
+    lo = run ? std::min(lo, n) : n;
+    hi = run ? std::max(hi, n) : n;
+    cyc += n;
+    ++run;
+  }
+  if (run == 0) return std::nullopt;
+  std::string row = fmt::format("| {} | {} | {} |", scene.name, rule_names[rule], run);
+  row += lo == hi ? fmt::format(" {} |", lo) : fmt::format(" {}-{} (mean {:.0f}) |", lo, hi, cyc / run);
+  for (int q = 0; q < 4; ++q) {
+    std::vector<Estimate> e;
+    for (const std::array<SeedResult, 2>& seed : results) e.push_back(seed[rule].q[q]);
+    const Coverage c = coverage_of(e);
+    row += " " + cell(c) + (c.seeds < run ? fmt::format(" [{} known]", c.seeds) : "") + " |";
+    if (c.seeds >= 2 && !scene.target_error) {   // twins repeat their runs: pooled once
+      pooled.in1[rule][q] += static_cast<int>(std::lround(c.within1 * c.seeds));
+      pooled.in2[rule][q] += static_cast<int>(std::lround(c.within2 * c.seeds));
+      pooled.n[rule][q] += c.seeds;
+    }
+  }
+  if (!failed.empty()) {
+    row += " failed: seed";
+    for (int f : failed) row += fmt::format(" {}", f);
+  }
+  return row;
+}
+
+// The table (Markdown) of every scene under both rules, the pooled rows and the binomial errors.
+std::string coverage_table(const CoverageOptions& o, const std::vector<CoverageScene>& scenes, const SeedRuns& runs) {
   std::ostringstream md;
   md << fmt::format("Coverage: {} seeds, N = {}, phi {}, mu {}, {} strain of pre-shear. Each cell: % of seeds within 1 / 2 "
                     "quoted errors of the seeds' mean (expected 68 / 95), and (rms of the deviations in units of their "
                     "quoted error; expected 1).\n\n",
                     o.seeds, o.base.particles, o.base.phi, o.base.mu, o.base.preshear_strain);
   md << "| scene | rule | seeds | cycles | eta* | N2 | Z | D_eff |\n|---|---|---|---|---|---|---|---|\n";
-  const char* names[2] = {"before (sqrt rule)", "after (adaptive)"};
-  std::array<std::array<int, 4>, 2> pooled_in1{}, pooled_in2{}, pooled_n{};
-  for (std::size_t k = 0; k < scenes.size(); ++k) {
-    for (int rule = 0; rule < 2; ++rule) {
-      // Seeds not run (--available) have no cycles and no estimates.
-      double cyc = 0;
-      int run = 0, lo = 0, hi = 0;
-      for (int seed = 0; seed < o.seeds; ++seed) {
-        const int n = results[k][seed][rule].cycles;
-        if (n == 0) continue;
-        lo = run ? std::min(lo, n) : n;
-        hi = run ? std::max(hi, n) : n;
-        cyc += n;
-        ++run;
-      }
-      if (run == 0) continue;
-      std::string row = fmt::format("| {} | {} | {} |", scenes[k].name, names[rule], run);
-      row += lo == hi ? fmt::format(" {} |", lo) : fmt::format(" {}-{} (mean {:.0f}) |", lo, hi, cyc / run);
-      for (int q = 0; q < 4; ++q) {
-        std::vector<Estimate> e;
-        for (int seed = 0; seed < o.seeds; ++seed) e.push_back(results[k][seed][rule].q[q]);
-        const Coverage c = coverage_of(e);
-        row += " " + cell(c) + (c.seeds < run ? fmt::format(" [{} known]", c.seeds) : "") + " |";
-        if (c.seeds >= 2 && !scenes[k].target_error) {   // twins repeat their runs: pooled once
-          pooled_in1[rule][q] += static_cast<int>(std::lround(c.within1 * c.seeds));
-          pooled_in2[rule][q] += static_cast<int>(std::lround(c.within2 * c.seeds));
-          pooled_n[rule][q] += c.seeds;
-        }
-      }
-      if (!failed[k].empty()) {
-        std::sort(failed[k].begin(), failed[k].end());
-        row += " failed: seed";
-        for (int f : failed[k]) row += fmt::format(" {}", f);
-      }
-      md << row << "\n";
-    }
-  }
+  Pooled pooled;
+  for (std::size_t k = 0; k < scenes.size(); ++k)
+    for (int rule = 0; rule < 2; ++rule)
+      if (const auto row = scene_row(scenes[k], rule, runs.results[k], runs.failed[k], pooled)) md << *row << "\n";
   for (int rule = 0; rule < 2; ++rule) {
-    std::string row = fmt::format("| all but the twins | {} | | |", names[rule]);
+    std::string row = fmt::format("| all but the twins | {} | | |", rule_names[rule]);
     for (int q = 0; q < 4; ++q) {
-      const double n = pooled_n[rule][q];
-      row += n > 0 ? fmt::format(" {:.0f} / {:.0f} of {} |", 100 * pooled_in1[rule][q] / n, 100 * pooled_in2[rule][q] / n, pooled_n[rule][q])
+      const double n = pooled.n[rule][q];
+      row += n > 0 ? fmt::format(" {:.0f} / {:.0f} of {} |", 100 * pooled.in1[rule][q] / n, 100 * pooled.in2[rule][q] / n, pooled.n[rule][q])
                    : " - |";
     }
     md << row << "\n";
@@ -306,10 +331,17 @@ void run_coverage(const CoverageOptions& o) {
                     "for the {} of all scenes.\n",
                     100 * std::sqrt(0.68 * 0.32 / n1), 100 * std::sqrt(0.95 * 0.05 / n1), o.seeds,
                     100 * std::sqrt(0.68 * 0.32 / nall), 100 * std::sqrt(0.95 * 0.05 / nall), static_cast<int>(nall));
-  std::cout << md.str();
+  return md.str();
+}
+
+void run_coverage(const CoverageOptions& o) {
+  const std::vector<CoverageScene> scenes = selected_scenes(o);
+  std::filesystem::create_directories(o.states);
+  const std::string md = coverage_table(o, scenes, run_seeds(o, scenes));
+  std::cout << md;
   if (!o.out.empty()) {
     std::ofstream f(o.out);
-    if (!(f << md.str())) throw std::runtime_error("--out " + o.out + ": cannot write");
+    if (!(f << md)) throw std::runtime_error("--out " + o.out + ": cannot write");
   }
 }
 

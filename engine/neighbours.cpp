@@ -20,36 +20,35 @@ std::vector<int> bucket_order(int n, int nb, Key&& key, std::vector<int>& start)
   return order;
 }
 
-}  // namespace
-
-NeighbourList::NeighbourList(double h_out, double skin, bool keep_springs)
-    : h_out_(h_out), skin_(skin), keep_springs_(keep_springs) {}
-
-std::vector<PairIndex> NeighbourList::pairs_within(const State& s, double gap_cutoff) {
+// Every pair by brute force, for a box of fewer than three cells a side: already in (i, j) order.
+std::vector<PairIndex> all_pairs_within(const State& s, double gap_cutoff) {
   const int n = s.size();
-  double amax = 0;
-  for (double a : s.radius) amax = std::max(amax, a);
-  const double reach = 2.0 * amax + gap_cutoff;
-  const double L = s.box.L;
-  if (reach >= 0.5 * L) throw std::runtime_error("box too small: interaction reach exceeds half the box edge");
   std::vector<PairIndex> out;
-  // Cells in fractional (lattice) coordinates. A face-to-face width of L/nc/sqrt(1 + 0.25) at
-  // worst (|shift| <= L/2) must exceed the reach, so that 27 neighbouring cells suffice.
-  const int nc = static_cast<int>(std::floor(L / (reach * std::sqrt(1.25))));
-  auto accept = [&](int i, int j) {
-    int kz;
-    const Vec3 r = s.box.min_image(s.pos[i], s.pos[j], kz);
-    const double lim = s.radius[i] + s.radius[j] + gap_cutoff;
-    if (r.squaredNorm() < lim * lim) out.push_back(i < j ? PairIndex{i, j} : PairIndex{j, i});
-  };
-  if (nc < 3) {
-    for (int i = 0; i < n; ++i)
-      for (int j = i + 1; j < n; ++j) accept(i, j);
-    return out;
-  }
-  // Particles sorted by cell (counting sort, ascending index within a cell), their positions and
-  // radii copied in that order, so that each cell's members are contiguous.
-  const int ncell = nc * nc * nc;
+  for (int i = 0; i < n; ++i)
+    for (int j = i + 1; j < n; ++j) {
+      int kz;
+      const Vec3 r = s.box.min_image(s.pos[i], s.pos[j], kz);
+      const double lim = s.radius[i] + s.radius[j] + gap_cutoff;
+      if (r.squaredNorm() < lim * lim) out.push_back(PairIndex{i, j});
+    }
+  return out;
+}
+
+// Particles sorted by cell (counting sort, ascending index within a cell), their positions and
+// radii copied in that order, so that each cell's members are contiguous.
+struct CellList {
+  int nc = 0, ncell = 0;                // cells a side, cells
+  std::vector<int> start;               // cell c's members: sorted positions [start[c], start[c + 1])
+  std::vector<int> order;               // sorted position -> particle
+  std::vector<double> px, py, pz, pr;   // positions and radii, by sorted position
+};
+
+CellList sort_into_cells(const State& s, int nc) {
+  const int n = s.size();
+  const double L = s.box.L;
+  CellList g;
+  g.nc = nc;
+  g.ncell = nc * nc * nc;
   std::vector<int> cell_of(n);
   auto frac = [&](double v) { v -= std::floor(v); return v >= 1.0 ? 0.0 : v; };
   for (int i = 0; i < n; ++i) {
@@ -62,70 +61,84 @@ std::vector<PairIndex> NeighbourList::pairs_within(const State& s, double gap_cu
     const int cz = std::min(nc - 1, static_cast<int>(frac(fz) * nc));
     cell_of[i] = (cz * nc + cy) * nc + cx;
   }
-  std::vector<int> start;
-  const std::vector<int> order = bucket_order(n, ncell, [&](int i) { return cell_of[i]; }, start);
-  std::vector<double> px(n), py(n), pz(n), pr(n);
+  g.order = bucket_order(n, g.ncell, [&](int i) { return cell_of[i]; }, g.start);
+  g.px.resize(n), g.py.resize(n), g.pz.resize(n), g.pr.resize(n);
   for (int k = 0; k < n; ++k) {
-    const int i = order[k];
-    px[k] = s.pos[i].x(), py[k] = s.pos[i].y(), pz[k] = s.pos[i].z(), pr[k] = s.radius[i];
+    const int i = g.order[k];
+    g.px[k] = s.pos[i].x(), g.py[k] = s.pos[i].y(), g.pz[k] = s.pos[i].z(), g.pr[k] = s.radius[i];
   }
-  // Each cell against itself and the neighbouring cells after it (each unordered cell pair
-  // once): a particle's candidates are its own cell's members before it, then the members of
-  // those cells, gathered once per cell. The test is Box::min_image's (reduce_to_min_image) over
-  // arrays, so that it vectorises with the same bits and finds the same pairs.
-  const Box box = s.box;
+  return g;
+}
+
+// The scratch of the search, allocated once per call: a cell's candidates (sorted positions), their
+// positions and radii, and per candidate whether it is a hit.
+struct Candidates {
+  explicit Candidates(int n) : qx(n), qy(n), qz(n), qr(n), hit(n), found(n) {}
   std::vector<int> cand;
-  std::vector<double> qx(n), qy(n), qz(n), qr(n);   // per candidate (at most n)
-  std::vector<int> hit(n), found(n);
-  out.reserve(8 * static_cast<std::size_t>(n));
+  std::vector<double> qx, qy, qz, qr;   // per candidate (at most n)
+  std::vector<int> hit, found;
+};
+
+// Cell c's candidates: its own members, then those of the neighbouring cells after it (each
+// unordered cell pair once), gathered once per cell.
+void gather_candidates(const CellList& g, int c, Candidates& q) {
+  const int nc = g.nc;
   // Periodic cell coordinates without integer divisions (which dominated the build when each
   // cell's 27 neighbours took three each).
   auto wrap = [nc](int v) { return v < 0 ? v + nc : (v >= nc ? v - nc : v); };
-  for (int c = 0; c < ncell; ++c) {
-    if (start[c] == start[c + 1]) continue;
-    const int cx = c % nc, cy = (c / nc) % nc, cz = c / (nc * nc);
-    cand.clear();
-    for (int k = start[c]; k < start[c + 1]; ++k) cand.push_back(k);
-    for (int dz = -1; dz <= 1; ++dz)
-      for (int dy = -1; dy <= 1; ++dy)
-        for (int dx = -1; dx <= 1; ++dx) {
-          const int c2 = (wrap(cz + dz) * nc + wrap(cy + dy)) * nc + wrap(cx + dx);
-          if (c2 <= c) continue;
-          for (int k = start[c2]; k < start[c2 + 1]; ++k) cand.push_back(k);
-        }
-    const int own = start[c + 1] - start[c];
-    const int nk = static_cast<int>(cand.size());
-    for (int m = 0; m < nk; ++m) {
-      const int kb = cand[m];
-      qx[m] = px[kb], qy[m] = py[kb], qz[m] = pz[kb], qr[m] = pr[kb];
-    }
-    for (int a = 0; a < own; ++a) {
-      const int ka = start[c] + a;
-      const double xi = px[ka], yi = py[ka], zi = pz[ka], ai = pr[ka];
-      int* hp = hit.data();
-      const double *qxp = qx.data(), *qyp = qy.data(), *qzp = qz.data(), *qrp = qr.data();
-      // Candidates: the own cell's members before a, then the later cells' (from own on). The
-      // test is flagged for all of them in a loop that vectorises, the hits then gathered
-      // without a branch per candidate.
+  const int cx = c % nc, cy = (c / nc) % nc, cz = c / (nc * nc);
+  q.cand.clear();
+  for (int k = g.start[c]; k < g.start[c + 1]; ++k) q.cand.push_back(k);
+  for (int dz = -1; dz <= 1; ++dz)
+    for (int dy = -1; dy <= 1; ++dy)
+      for (int dx = -1; dx <= 1; ++dx) {
+        const int c2 = (wrap(cz + dz) * nc + wrap(cy + dy)) * nc + wrap(cx + dx);
+        if (c2 <= c) continue;
+        for (int k = g.start[c2]; k < g.start[c2 + 1]; ++k) q.cand.push_back(k);
+      }
+  const int nk = static_cast<int>(q.cand.size());
+  for (int m = 0; m < nk; ++m) {
+    const int kb = q.cand[m];
+    q.qx[m] = g.px[kb], q.qy[m] = g.py[kb], q.qz[m] = g.pz[kb], q.qr[m] = g.pr[kb];
+  }
+}
+
+// The pairs of cell c's members with their candidates (gathered), appended to out. The test is
+// Box::min_image's (reduce_to_min_image) over arrays, so that it vectorises with the same bits
+// and finds the same pairs.
+void cell_pairs(const CellList& g, int c, const Box box, double gap_cutoff, Candidates& q, std::vector<PairIndex>& out) {
+  const int own = g.start[c + 1] - g.start[c];
+  const int nk = static_cast<int>(q.cand.size());
+  for (int a = 0; a < own; ++a) {
+    const int ka = g.start[c] + a;
+    const double xi = g.px[ka], yi = g.py[ka], zi = g.pz[ka], ai = g.pr[ka];
+    int* hp = q.hit.data();
+    const double *qxp = q.qx.data(), *qyp = q.qy.data(), *qzp = q.qz.data(), *qrp = q.qr.data();
+    // Candidates: the own cell's members before a, then the later cells' (from own on). The
+    // test is flagged for all of them in a loop that vectorises, the hits then gathered
+    // without a branch per candidate.
 #pragma GCC ivdep
-      for (int m = 0; m < nk; ++m) {
-        double rx = qxp[m] - xi, ry = qyp[m] - yi, rz = qzp[m] - zi;
-        box.reduce_to_min_image(rx, ry, rz);
-        const double d2 = (rx * rx + ry * ry) + rz * rz;
-        const double l = ai + qrp[m] + gap_cutoff;
-        hp[m] = d2 < l * l;
-      }
-      int nf = 0;
-      for (int m = 0; m < a; ++m) found[nf] = m, nf += hp[m];
-      for (int m = own; m < nk; ++m) found[nf] = m, nf += hp[m];
-      const int i = order[ka];
-      for (int f = 0; f < nf; ++f) {
-        const int j = order[cand[found[f]]];
-        out.push_back(i < j ? PairIndex{i, j} : PairIndex{j, i});
-      }
+    for (int m = 0; m < nk; ++m) {
+      double rx = qxp[m] - xi, ry = qyp[m] - yi, rz = qzp[m] - zi;
+      box.reduce_to_min_image(rx, ry, rz);
+      const double d2 = (rx * rx + ry * ry) + rz * rz;
+      const double l = ai + qrp[m] + gap_cutoff;
+      hp[m] = d2 < l * l;
+    }
+    int* found = q.found.data();
+    int nf = 0;
+    for (int m = 0; m < a; ++m) found[nf] = m, nf += hp[m];
+    for (int m = own; m < nk; ++m) found[nf] = m, nf += hp[m];
+    const int i = g.order[ka];
+    for (int f = 0; f < nf; ++f) {
+      const int j = g.order[q.cand[found[f]]];
+      out.push_back(i < j ? PairIndex{i, j} : PairIndex{j, i});
     }
   }
-  // Sorted by (i, j): bucketed by i, each bucket (a few pairs) by j.
+}
+
+// Sorted by (i, j): bucketed by i, each bucket (a few pairs) by j.
+std::vector<PairIndex> sorted_by_pair(const std::vector<PairIndex>& out, int n) {
   std::vector<int> first;
   const std::vector<int> by_i = bucket_order(static_cast<int>(out.size()), n, [&](int k) { return out[k].i; }, first);
   std::vector<PairIndex> sorted(out.size());
@@ -133,6 +146,36 @@ std::vector<PairIndex> NeighbourList::pairs_within(const State& s, double gap_cu
   for (int i = 0; i < n; ++i)
     std::sort(sorted.begin() + first[i], sorted.begin() + first[i + 1], [](PairIndex x, PairIndex y) { return x.j < y.j; });
   return sorted;
+}
+
+}  // namespace
+
+NeighbourList::NeighbourList(double h_out, double skin, bool keep_springs)
+    : h_out_(h_out), skin_(skin), keep_springs_(keep_springs) {}
+
+std::vector<PairIndex> NeighbourList::pairs_within(const State& s, double gap_cutoff) {
+  const int n = s.size();
+  double amax = 0;
+  for (double a : s.radius) amax = std::max(amax, a);
+  const double reach = 2.0 * amax + gap_cutoff;
+  const double L = s.box.L;
+  if (reach >= 0.5 * L) throw std::runtime_error("box too small: interaction reach exceeds half the box edge");
+  // Cells in fractional (lattice) coordinates. A face-to-face width of L/nc/sqrt(1 + 0.25) at
+  // worst (|shift| <= L/2) must exceed the reach, so that 27 neighbouring cells suffice.
+  const int nc = static_cast<int>(std::floor(L / (reach * std::sqrt(1.25))));
+  if (nc < 3) return all_pairs_within(s, gap_cutoff);
+  const CellList g = sort_into_cells(s, nc);
+  // Each cell against itself and the neighbouring cells after it: a particle's candidates are its
+  // own cell's members before it, then the members of those cells.
+  Candidates q(n);
+  std::vector<PairIndex> out;
+  out.reserve(8 * static_cast<std::size_t>(n));
+  for (int c = 0; c < g.ncell; ++c) {
+    if (g.start[c] == g.start[c + 1]) continue;
+    gather_candidates(g, c, q);
+    cell_pairs(g, c, s.box, gap_cutoff, q, out);
+  }
+  return sorted_by_pair(out, n);
 }
 
 void NeighbourList::build(const State& s) {

@@ -120,38 +120,16 @@ class Reporter {
   std::thread thread_;
 };
 
-}  // namespace
+// A retry is a real one: forget which pre-shears were unstable before.
+void forget_failed_preshears(const RunDirectory& dir) {
+  for (const auto& f : std::filesystem::directory_iterator(dir.root))
+    if (f.path().extension() == ".failed") std::filesystem::remove(f.path());
+}
 
-SweepSummary run_sweep(const SweepOptions& options) {
-  const Grid grid = load_grid(options.grid);
-  if (options.db.empty()) throw InputError("--db: a database file is needed");
-  if (options.db.has_parent_path()) std::filesystem::create_directories(options.db.parent_path());
-  DatabaseLock lock(options.db);
-  // Every path to the database (a symlink, a relative one) shares its run directory and log.
-  const std::filesystem::path file = std::filesystem::canonical(options.db);
-  Database db(file, OpenMode::write);   // refuses a foreign or damaged file before anything is written
-  db.close_abandoned();
-  const RunDirectory dir(file);
-  std::filesystem::create_directories(dir.root);
-  const SweepLog log = make_sweep_log(log_file_for(file));
-
-  // A retry is a real one: forget which pre-shears were unstable before.
-  if (options.retry_failed)
-    for (const auto& f : std::filesystem::directory_iterator(dir.root))
-      if (f.path().extension() == ".failed") std::filesystem::remove(f.path());
-
-  const CostModel cost;
-  std::vector<PlannedRun> runs = plan_runs(grid, cost);
-  const int jobs = options.jobs > 0 ? options.jobs : omp_get_num_procs();
-  SweepSummary summary;
-  summary.grid_name = grid.name;
-  summary.grid_total = static_cast<int>(runs.size());
-  if (options.shard) runs = shard_runs(std::move(runs), *options.shard, *log.logger);
-  summary.total = static_cast<int>(runs.size());
-  summary.sweep_id = db.begin_sweep(grid.name, grid.text, jobs, summary.total);
-  const std::vector<RunState> states = db.register_runs(summary.sweep_id, runs);
-
-  // What is left to do, longest first (ties by key: the order never depends on the input order).
+// What is left to do, longest first (ties by key: the order never depends on the input order);
+// counts the runs skipped into summary.
+std::vector<std::size_t> runs_to_do(const std::vector<PlannedRun>& runs, const std::vector<RunState>& states,
+                                    const RunDirectory& dir, bool retry_failed, SweepSummary& summary) {
   std::vector<std::size_t> todo;
   for (std::size_t i = 0; i < runs.size(); ++i) {
     switch (states[i].status) {
@@ -160,21 +138,19 @@ SweepSummary run_sweep(const SweepOptions& options) {
         std::filesystem::remove(dir.checkpoint(runs[i].key));   // left over by a kill after the commit
         break;
       case RunStatus::failed:
-        if (options.retry_failed) todo.push_back(i);
+        if (retry_failed) todo.push_back(i);
         else ++summary.skipped_failed;
         break;
       default: todo.push_back(i);
     }
   }
   std::sort(todo.begin(), todo.end(), [&](std::size_t a, std::size_t b) { return longest_first(runs[a], runs[b]); });
+  return todo;
+}
 
-  log.logger->info("grid {} ({}){}: {} runs, {} done before, {} failed before{}, {} to run on {} threads; database {}",
-                   grid.name, grid.source, options.shard ? " shard " + options.shard->text() : "", summary.total,
-                   summary.skipped_done, summary.skipped_failed,
-                   summary.skipped_failed && !options.retry_failed ? " (use --retry-failed to rerun them)" : "",
-                   todo.size(), jobs, options.db.string());
-
-  // The work ahead for the ETA: the runs, and each pre-shear not yet on disk, once.
+// The work ahead for the ETA: the runs, and each pre-shear not yet on disk, once.
+double work_ahead(const std::vector<PlannedRun>& runs, const std::vector<std::size_t>& todo, const RunDirectory& dir,
+                  const CostModel& cost) {
   double work = 0;
   std::set<std::string> preshears;
   for (std::size_t i : todo) {
@@ -183,23 +159,27 @@ SweepSummary run_sweep(const SweepOptions& options) {
         !std::filesystem::exists(dir.preshear_state(runs[i].preshear_key)))
       work += cost.preshear_seconds(runs[i].scene);
   }
-  Progress progress(summary.total, summary.skipped_done, summary.skipped_failed, work, jobs);
-  PreshearStore preshear(dir, grid.farm, progress, *log.logger, cost);
-  RunEnvironment env{db, preshear, dir, grid.farm, progress, *log.logger, cost};
+  return work;
+}
 
-  StopSignals signals;
+// Runs `todo` on `jobs` threads, the status line and heartbeat kept meanwhile, until done or a
+// stop signal; counts how they ended into summary. Returns the first error of the farm itself
+// (database, disk), which stops the sweep, or empty.
+std::string execute_runs(const std::vector<PlannedRun>& runs, const std::vector<RunState>& states,
+                         const std::vector<std::size_t>& todo, RunEnvironment& env, const SweepLog& log, int jobs,
+                         SweepSummary& summary) {
   std::atomic<int> executed{0}, done{0}, failed{0}, interrupted{0};
-  std::string fault;   // the first error of the farm itself (database, disk): stops the sweep
+  std::string fault;
   std::mutex fault_mutex;
   {
-    Reporter reporter(log, progress, db, summary.sweep_id);
+    Reporter reporter(log, env.progress, env.db, summary.sweep_id);
     const long long n = static_cast<long long>(todo.size());
 #pragma omp parallel for schedule(dynamic, 1) num_threads(jobs)
     for (long long k = 0; k < n; ++k) {
       if (stop_signal()) continue;   // not started: stays pending
       const std::size_t i = todo[static_cast<std::size_t>(k)];
       ++executed;
-      progress.run_started();
+      env.progress.run_started();
       RunEnd end = RunEnd::interrupted;
       try {
         end = execute_run(runs[i], states[i], env);
@@ -215,7 +195,7 @@ SweepSummary run_sweep(const SweepOptions& options) {
         log.logger->error("run {}: {}; stopping the sweep", runs[i].key, e.what());
         request_stop(SIGTERM);
       }
-      progress.run_ended(end == RunEnd::done, end == RunEnd::failed);
+      env.progress.run_ended(end == RunEnd::done, end == RunEnd::failed);
       (end == RunEnd::done ? done : end == RunEnd::failed ? failed : interrupted)++;
     }
   }
@@ -223,15 +203,60 @@ SweepSummary run_sweep(const SweepOptions& options) {
   summary.done = done;
   summary.failed = failed;
   summary.interrupted = interrupted;
-  summary.signal = fault.empty() ? stop_signal() : 0;
+  return fault;
+}
 
+// Closes the sweep's row with how it ended and logs that.
+void finish_sweep(Database& db, const SweepSummary& summary, bool fault, spdlog::logger& log) {
   const int failed_now = summary.skipped_failed + summary.failed;
   const bool complete = summary.skipped_done + summary.done + failed_now == summary.total;
-  const char* status = !fault.empty() ? "error" : summary.signal ? "interrupted" : failed_now ? "incomplete" : "done";
+  const char* status = fault ? "error" : summary.signal ? "interrupted" : failed_now ? "incomplete" : "done";
   db.end_sweep(summary.sweep_id, complete && failed_now == 0 ? "done" : status, summary.executed, failed_now);
-  log.logger->info("sweep {}: {} runs executed ({} done, {} failed, {} interrupted); {} of {} runs done", status,
-                   summary.executed, summary.done, summary.failed, summary.interrupted,
-                   summary.skipped_done + summary.done, summary.total);
+  log.info("sweep {}: {} runs executed ({} done, {} failed, {} interrupted); {} of {} runs done", status,
+           summary.executed, summary.done, summary.failed, summary.interrupted, summary.skipped_done + summary.done,
+           summary.total);
+}
+
+}  // namespace
+
+SweepSummary run_sweep(const SweepOptions& options) {
+  const Grid grid = load_grid(options.grid);
+  if (options.db.empty()) throw InputError("--db: a database file is needed");
+  if (options.db.has_parent_path()) std::filesystem::create_directories(options.db.parent_path());
+  DatabaseLock lock(options.db);
+  // Every path to the database (a symlink, a relative one) shares its run directory and log.
+  const std::filesystem::path file = std::filesystem::canonical(options.db);
+  Database db(file, OpenMode::write);   // refuses a foreign or damaged file before anything is written
+  db.close_abandoned();
+  const RunDirectory dir(file);
+  std::filesystem::create_directories(dir.root);
+  const SweepLog log = make_sweep_log(log_file_for(file));
+  if (options.retry_failed) forget_failed_preshears(dir);
+
+  const CostModel cost;
+  std::vector<PlannedRun> runs = plan_runs(grid, cost);
+  const int jobs = options.jobs > 0 ? options.jobs : omp_get_num_procs();
+  SweepSummary summary;
+  summary.grid_name = grid.name;
+  summary.grid_total = static_cast<int>(runs.size());
+  if (options.shard) runs = shard_runs(std::move(runs), *options.shard, *log.logger);
+  summary.total = static_cast<int>(runs.size());
+  summary.sweep_id = db.begin_sweep(grid.name, grid.text, jobs, summary.total);
+  const std::vector<RunState> states = db.register_runs(summary.sweep_id, runs);
+  const std::vector<std::size_t> todo = runs_to_do(runs, states, dir, options.retry_failed, summary);
+  log.logger->info("grid {} ({}){}: {} runs, {} done before, {} failed before{}, {} to run on {} threads; database {}",
+                   grid.name, grid.source, options.shard ? " shard " + options.shard->text() : "", summary.total,
+                   summary.skipped_done, summary.skipped_failed,
+                   summary.skipped_failed && !options.retry_failed ? " (use --retry-failed to rerun them)" : "",
+                   todo.size(), jobs, options.db.string());
+
+  Progress progress(summary.total, summary.skipped_done, summary.skipped_failed, work_ahead(runs, todo, dir, cost), jobs);
+  PreshearStore preshear(dir, grid.farm, progress, *log.logger, cost);
+  RunEnvironment env{db, preshear, dir, grid.farm, progress, *log.logger, cost};
+  StopSignals signals;
+  const std::string fault = execute_runs(runs, states, todo, env, log, jobs, summary);
+  summary.signal = fault.empty() ? stop_signal() : 0;
+  finish_sweep(db, summary, !fault.empty(), *log.logger);
   if (!fault.empty()) throw std::runtime_error(fault);
   return summary;
 }

@@ -236,6 +236,157 @@ void require_known_tables(MergeConnection& c, std::string_view schema, const fs:
           file.string(), t));
 }
 
+// The input (attached as `src`) read inside the merge's snapshot: the schema version (the file may
+// have changed since check_input), the tables and their columns as the output's.
+void require_same_schema(MergeConnection& c, const fs::path& in, const fs::path& out, int version) {
+  if (const long long v = c.scalar("PRAGMA src.user_version"); v != version)
+    throw std::runtime_error(fmt::format("merge: input {} has schema version {}, not {}", in.string(), v, version));
+  require_known_tables(c, "src", in);
+  for (std::string_view t : merged_tables)
+    if (columns(c, "src", t) != columns(c, "main", t))
+      throw std::runtime_error(fmt::format("merge: table {} of input {} has other columns than in {} ({} vs {})", t,
+                                           in.string(), out.string(), joined(columns(c, "src", t)),
+                                           joined(columns(c, "main", t))));
+}
+
+// The same key with other parameters: a hash collision or a changed canonical form.
+void require_same_parameters(MergeConnection& c, const fs::path& in, const fs::path& out) {
+  auto st = c.prepare(
+      "SELECT s.run_key, s.params_json, m.params_json FROM src.runs s JOIN main.runs m ON m.run_key = s.run_key "
+      "WHERE s.params_json IS NOT m.params_json ORDER BY s.run_key LIMIT 1");
+  if (st.step())
+    throw std::runtime_error(fmt::format(
+        "merge: run {} has other parameters in {} than in {} (merged before):\n  {}: {}\n  {}: {}",
+        st.column_text(0), in.string(), out.string(), in.string(), st.column_text(1), out.string(),
+        st.column_text(2)));
+}
+
+// A run done in both must have the same results, bit for bit in every column (wall times,
+// which live in runs and cycles, may differ: the first merged is kept).
+void require_same_results(MergeConnection& c, const fs::path& in, const fs::path& out) {
+  const std::vector<std::string> cols = columns(c, "main", "results");
+  for (const std::string& key : c.texts(fmt::format(
+           "SELECT s.run_key FROM src.runs s JOIN main.runs m ON m.run_key = s.run_key WHERE {} = 2 AND {} = 2 "
+           "ORDER BY s.run_key",
+           finish_rank("src", "s"), finish_rank("main", "m")))) {
+    const auto a = result_row(c, "src", cols, key), b = result_row(c, "main", cols, key);
+    std::string differ;
+    for (std::size_t k = 0; k < cols.size(); ++k)
+      if (a.at(k) != b.at(k)) differ += (differ.empty() ? "" : ", ") + cols[k];
+    if (!differ.empty())
+      throw std::runtime_error(fmt::format(
+          "merge: run {} is done in {} and in {} (merged before) with different results (columns {}); refusing "
+          "to choose: rerun it, or leave one of the databases out",
+          key, in.string(), out.string(), differ));
+  }
+}
+
+// Sweeps: new ones appended in their input order, every input sweep mapped to its output id;
+// a later snapshot of a sweep merged before (it has run on since) updates its row. Returns the
+// sweeps added.
+int merge_sweeps(MergeConnection& c) {
+  const std::vector<std::string> sweep_cols = columns(c, "main", "sweeps");
+  std::vector<std::string> sweep_data, sweep_state;   // all but sweep_id; those not identifying
+  std::string same_sweep;
+  for (const std::string& col : sweep_cols) {
+    if (col == "sweep_id") continue;
+    sweep_data.push_back(col);
+    if (std::find(std::begin(sweep_identity), std::end(sweep_identity), col) != std::end(sweep_identity))
+      same_sweep += fmt::format("{}o.{} IS s.{}", same_sweep.empty() ? "" : " AND ", col, col);
+    else sweep_state.push_back(col);
+  }
+  const int added = c.exec_changes(fmt::format(
+      "INSERT INTO main.sweeps ({0}) SELECT {1} FROM src.sweeps s WHERE NOT EXISTS (SELECT 1 FROM main.sweeps o "
+      "WHERE {2}) ORDER BY s.sweep_id",
+      joined(sweep_data), joined(sweep_data, "s."), same_sweep));
+  c.exec(fmt::format(
+      "DROP TABLE IF EXISTS temp.merge_sweeps; "
+      "CREATE TEMP TABLE merge_sweeps (src_id INTEGER PRIMARY KEY, out_id INTEGER NOT NULL); "
+      "INSERT INTO temp.merge_sweeps SELECT s.sweep_id, (SELECT min(o.sweep_id) FROM main.sweeps o WHERE {}) "
+      "FROM src.sweeps s",
+      same_sweep));
+  c.exec(fmt::format(
+      "UPDATE main.sweeps AS o SET ({0}) = ({1}) FROM src.sweeps AS s JOIN temp.merge_sweeps p ON p.src_id = "
+      "s.sweep_id WHERE o.sweep_id = p.out_id AND (coalesce(s.heartbeat_at, '') > coalesce(o.heartbeat_at, '') OR "
+      "(o.finished_at IS NULL AND s.finished_at IS NOT NULL))",
+      joined(sweep_state), joined(sweep_state, "s.")));
+  return added;
+}
+
+// The winning runs' rows (temp.merge_winners) into the output: their runs rows inserted or
+// updated, with their sweeps mapped, and the rows they own replaced.
+void copy_winning_runs(MergeConnection& c) {
+  // An input sweep's output id (temp.merge_sweeps, from merge_sweeps).
+  const std::string mapped_sweep = "(SELECT p.out_id FROM temp.merge_sweeps p WHERE p.src_id = s.sweep_id)";
+  for (std::string_view t : run_tables)
+    c.exec(fmt::format(
+        "DELETE FROM main.{} WHERE run_key IN (SELECT run_key FROM temp.merge_winners WHERE replaces = 1)", t));
+  const std::vector<std::string> run_cols = columns(c, "main", "runs");
+  std::string values, assigned, assigned_values;
+  for (const std::string& col : run_cols) {
+    const std::string v = col == "sweep_id" ? mapped_sweep : "s." + col;
+    values += (values.empty() ? "" : ", ") + v;
+    if (col == "run_key") continue;
+    assigned += (assigned.empty() ? "" : ", ") + col;
+    assigned_values += (assigned_values.empty() ? "" : ", ") + v;
+  }
+  c.exec(fmt::format(
+      "INSERT INTO main.runs ({}) SELECT {} FROM src.runs s WHERE s.run_key IN (SELECT run_key FROM "
+      "temp.merge_winners WHERE replaces = 0) ORDER BY s.run_key",
+      joined(run_cols), values));
+  c.exec(fmt::format(
+      "UPDATE main.runs AS o SET ({}) = ({}) FROM src.runs AS s WHERE s.run_key = o.run_key AND o.run_key IN "
+      "(SELECT run_key FROM temp.merge_winners WHERE replaces = 1)",
+      assigned, assigned_values));
+  for (std::string_view t : run_tables) {
+    const std::string cols = joined(columns(c, "main", t));
+    c.exec(fmt::format("INSERT INTO main.{0} ({1}) SELECT {1} FROM src.{0} WHERE run_key IN (SELECT run_key FROM "
+                       "temp.merge_winners) ORDER BY rowid",
+                       t, cols));
+  }
+}
+
+// Runs: the input's row wins when the output has none, a less finished one, or (not done
+// either) an older one. Counts the runs added and replaced into m.
+void merge_runs(MergeConnection& c, MergedInput& m) {
+  const std::string rank_src = finish_rank("src", "s"), rank_out = finish_rank("main", "o");
+  c.exec(fmt::format(
+      "DROP TABLE IF EXISTS temp.merge_winners; "
+      "CREATE TEMP TABLE merge_winners (run_key TEXT PRIMARY KEY, replaces INTEGER NOT NULL); "
+      "INSERT INTO temp.merge_winners SELECT s.run_key, o.run_key IS NOT NULL FROM src.runs s LEFT JOIN main.runs o "
+      "ON o.run_key = s.run_key WHERE o.run_key IS NULL OR {0} > {1} OR ({0} = {1} AND {0} < 2 AND "
+      "coalesce(s.updated_at, '') > coalesce(o.updated_at, ''))",
+      rank_src, rank_out));
+  m.added = static_cast<int>(c.scalar("SELECT count(*) FROM temp.merge_winners WHERE replaces = 0"));
+  m.replaced = static_cast<int>(c.scalar("SELECT count(*) FROM temp.merge_winners WHERE replaces = 1"));
+  if (m.added + m.replaced > 0) copy_winning_runs(c);
+  c.exec(
+      "INSERT OR IGNORE INTO main.sweep_runs (sweep_id, run_key) SELECT p.out_id, s.run_key FROM src.sweep_runs s "
+      "JOIN temp.merge_sweeps p ON p.src_id = s.sweep_id ORDER BY p.out_id, s.run_key");
+}
+
+// Work-precision studies: a new row is added, a finished one replaces one that is not. Returns
+// the rows added.
+int merge_convergence(MergeConnection& c) {
+  const std::vector<std::string> conv_cols = columns(c, "main", "convergence");
+  std::string conv_set, conv_values;
+  for (const std::string& col : conv_cols) {
+    if (col == "study" || col == "integrator" || col == "dt") continue;
+    conv_set += (conv_set.empty() ? "" : ", ") + col;
+    conv_values += (conv_values.empty() ? "" : ", ") + ("s." + col);
+  }
+  const char* same_point = "o.study = s.study AND o.integrator = s.integrator AND o.dt = s.dt";
+  const int added = c.exec_changes(fmt::format(
+      "INSERT INTO main.convergence ({0}) SELECT {1} FROM src.convergence s WHERE NOT EXISTS (SELECT 1 FROM "
+      "main.convergence o WHERE {2}) ORDER BY s.study, s.integrator, s.dt",
+      joined(conv_cols), joined(conv_cols, "s."), same_point));
+  c.exec(fmt::format(
+      "UPDATE main.convergence AS o SET ({}) = ({}) FROM src.convergence AS s WHERE {} AND o.status IS NOT 'done' "
+      "AND s.status = 'done'",
+      conv_set, conv_values, same_point));
+  return added;
+}
+
 // One input into the output (main), attached as `src`, in one transaction.
 MergedInput merge_one(MergeConnection& c, const fs::path& in, const fs::path& out, int version) {
   MergedInput m;
@@ -255,146 +406,18 @@ MergedInput merge_one(MergeConnection& c, const fs::path& in, const fs::path& ou
   } detach{c};
 
   WriteTransaction tx(c);
-  // Checked again inside the snapshot: the file may have changed since check_input.
-  if (const long long v = c.scalar("PRAGMA src.user_version"); v != version)
-    throw std::runtime_error(fmt::format("merge: input {} has schema version {}, not {}", in.string(), v, version));
-  require_known_tables(c, "src", in);
-  for (std::string_view t : merged_tables)
-    if (columns(c, "src", t) != columns(c, "main", t))
-      throw std::runtime_error(fmt::format("merge: table {} of input {} has other columns than in {} ({} vs {})", t,
-                                           in.string(), out.string(), joined(columns(c, "src", t)),
-                                           joined(columns(c, "main", t))));
+  require_same_schema(c, in, out, version);
   m.runs = static_cast<int>(c.scalar("SELECT count(*) FROM src.runs"));
-
-  // The same key with other parameters: a hash collision or a changed canonical form.
-  {
-    auto st = c.prepare(
-        "SELECT s.run_key, s.params_json, m.params_json FROM src.runs s JOIN main.runs m ON m.run_key = s.run_key "
-        "WHERE s.params_json IS NOT m.params_json ORDER BY s.run_key LIMIT 1");
-    if (st.step())
-      throw std::runtime_error(fmt::format(
-          "merge: run {} has other parameters in {} than in {} (merged before):\n  {}: {}\n  {}: {}",
-          st.column_text(0), in.string(), out.string(), in.string(), st.column_text(1), out.string(),
-          st.column_text(2)));
-  }
-
-  // A run done in both must have the same results, bit for bit in every column (wall times,
-  // which live in runs and cycles, may differ: the first merged is kept).
-  {
-    const std::vector<std::string> cols = columns(c, "main", "results");
-    for (const std::string& key : c.texts(fmt::format(
-             "SELECT s.run_key FROM src.runs s JOIN main.runs m ON m.run_key = s.run_key WHERE {} = 2 AND {} = 2 "
-             "ORDER BY s.run_key",
-             finish_rank("src", "s"), finish_rank("main", "m")))) {
-      const auto a = result_row(c, "src", cols, key), b = result_row(c, "main", cols, key);
-      std::string differ;
-      for (std::size_t k = 0; k < cols.size(); ++k)
-        if (a.at(k) != b.at(k)) differ += (differ.empty() ? "" : ", ") + cols[k];
-      if (!differ.empty())
-        throw std::runtime_error(fmt::format(
-            "merge: run {} is done in {} and in {} (merged before) with different results (columns {}); refusing "
-            "to choose: rerun it, or leave one of the databases out",
-            key, in.string(), out.string(), differ));
-    }
-  }
-
-  // Sweeps: new ones appended in their input order, every input sweep mapped to its output id;
-  // a later snapshot of a sweep merged before (it has run on since) updates its row.
-  const std::vector<std::string> sweep_cols = columns(c, "main", "sweeps");
-  std::vector<std::string> sweep_data, sweep_state;   // all but sweep_id; those not identifying
-  std::string same_sweep;
-  for (const std::string& col : sweep_cols) {
-    if (col == "sweep_id") continue;
-    sweep_data.push_back(col);
-    if (std::find(std::begin(sweep_identity), std::end(sweep_identity), col) != std::end(sweep_identity))
-      same_sweep += fmt::format("{}o.{} IS s.{}", same_sweep.empty() ? "" : " AND ", col, col);
-    else sweep_state.push_back(col);
-  }
-  m.sweeps_added = c.exec_changes(fmt::format(
-      "INSERT INTO main.sweeps ({0}) SELECT {1} FROM src.sweeps s WHERE NOT EXISTS (SELECT 1 FROM main.sweeps o "
-      "WHERE {2}) ORDER BY s.sweep_id",
-      joined(sweep_data), joined(sweep_data, "s."), same_sweep));
-  c.exec(fmt::format(
-      "DROP TABLE IF EXISTS temp.merge_sweeps; "
-      "CREATE TEMP TABLE merge_sweeps (src_id INTEGER PRIMARY KEY, out_id INTEGER NOT NULL); "
-      "INSERT INTO temp.merge_sweeps SELECT s.sweep_id, (SELECT min(o.sweep_id) FROM main.sweeps o WHERE {}) "
-      "FROM src.sweeps s",
-      same_sweep));
-  c.exec(fmt::format(
-      "UPDATE main.sweeps AS o SET ({0}) = ({1}) FROM src.sweeps AS s JOIN temp.merge_sweeps p ON p.src_id = "
-      "s.sweep_id WHERE o.sweep_id = p.out_id AND (coalesce(s.heartbeat_at, '') > coalesce(o.heartbeat_at, '') OR "
-      "(o.finished_at IS NULL AND s.finished_at IS NOT NULL))",
-      joined(sweep_state), joined(sweep_state, "s.")));
-  const std::string mapped_sweep = "(SELECT p.out_id FROM temp.merge_sweeps p WHERE p.src_id = s.sweep_id)";
-
-  // Runs: the input's row wins when the output has none, a less finished one, or (not done
-  // either) an older one.
-  const std::string rank_src = finish_rank("src", "s"), rank_out = finish_rank("main", "o");
-  c.exec(fmt::format(
-      "DROP TABLE IF EXISTS temp.merge_winners; "
-      "CREATE TEMP TABLE merge_winners (run_key TEXT PRIMARY KEY, replaces INTEGER NOT NULL); "
-      "INSERT INTO temp.merge_winners SELECT s.run_key, o.run_key IS NOT NULL FROM src.runs s LEFT JOIN main.runs o "
-      "ON o.run_key = s.run_key WHERE o.run_key IS NULL OR {0} > {1} OR ({0} = {1} AND {0} < 2 AND "
-      "coalesce(s.updated_at, '') > coalesce(o.updated_at, ''))",
-      rank_src, rank_out));
-  m.added = static_cast<int>(c.scalar("SELECT count(*) FROM temp.merge_winners WHERE replaces = 0"));
-  m.replaced = static_cast<int>(c.scalar("SELECT count(*) FROM temp.merge_winners WHERE replaces = 1"));
-  if (m.added + m.replaced > 0) {
-    for (std::string_view t : run_tables)
-      c.exec(fmt::format(
-          "DELETE FROM main.{} WHERE run_key IN (SELECT run_key FROM temp.merge_winners WHERE replaces = 1)", t));
-    const std::vector<std::string> run_cols = columns(c, "main", "runs");
-    std::string values, assigned, assigned_values;
-    for (const std::string& col : run_cols) {
-      const std::string v = col == "sweep_id" ? mapped_sweep : "s." + col;
-      values += (values.empty() ? "" : ", ") + v;
-      if (col == "run_key") continue;
-      assigned += (assigned.empty() ? "" : ", ") + col;
-      assigned_values += (assigned_values.empty() ? "" : ", ") + v;
-    }
-    c.exec(fmt::format(
-        "INSERT INTO main.runs ({}) SELECT {} FROM src.runs s WHERE s.run_key IN (SELECT run_key FROM "
-        "temp.merge_winners WHERE replaces = 0) ORDER BY s.run_key",
-        joined(run_cols), values));
-    c.exec(fmt::format(
-        "UPDATE main.runs AS o SET ({}) = ({}) FROM src.runs AS s WHERE s.run_key = o.run_key AND o.run_key IN "
-        "(SELECT run_key FROM temp.merge_winners WHERE replaces = 1)",
-        assigned, assigned_values));
-    for (std::string_view t : run_tables) {
-      const std::string cols = joined(columns(c, "main", t));
-      c.exec(fmt::format("INSERT INTO main.{0} ({1}) SELECT {1} FROM src.{0} WHERE run_key IN (SELECT run_key FROM "
-                         "temp.merge_winners) ORDER BY rowid",
-                         t, cols));
-    }
-  }
-  c.exec(
-      "INSERT OR IGNORE INTO main.sweep_runs (sweep_id, run_key) SELECT p.out_id, s.run_key FROM src.sweep_runs s "
-      "JOIN temp.merge_sweeps p ON p.src_id = s.sweep_id ORDER BY p.out_id, s.run_key");
-
-  // Work-precision studies: a new row is added, a finished one replaces one that is not.
-  const std::vector<std::string> conv_cols = columns(c, "main", "convergence");
-  std::string conv_set, conv_values;
-  for (const std::string& col : conv_cols) {
-    if (col == "study" || col == "integrator" || col == "dt") continue;
-    conv_set += (conv_set.empty() ? "" : ", ") + col;
-    conv_values += (conv_values.empty() ? "" : ", ") + ("s." + col);
-  }
-  const char* same_point = "o.study = s.study AND o.integrator = s.integrator AND o.dt = s.dt";
-  m.convergence_added = c.exec_changes(fmt::format(
-      "INSERT INTO main.convergence ({0}) SELECT {1} FROM src.convergence s WHERE NOT EXISTS (SELECT 1 FROM "
-      "main.convergence o WHERE {2}) ORDER BY s.study, s.integrator, s.dt",
-      joined(conv_cols), joined(conv_cols, "s."), same_point));
-  c.exec(fmt::format(
-      "UPDATE main.convergence AS o SET ({}) = ({}) FROM src.convergence AS s WHERE {} AND o.status IS NOT 'done' "
-      "AND s.status = 'done'",
-      conv_set, conv_values, same_point));
-
+  require_same_parameters(c, in, out);
+  require_same_results(c, in, out);
+  m.sweeps_added = merge_sweeps(c);
+  merge_runs(c, m);
+  m.convergence_added = merge_convergence(c);
   // The model's tabulated resistances (shearfarm validate): functions of the model alone, so a
   // row of the input replaces the same point's.
   c.exec(
       "INSERT OR REPLACE INTO main.validation_resistance (ratio, xi, function, value) SELECT ratio, xi, function, "
       "value FROM src.validation_resistance ORDER BY ratio, xi, function");
-
   tx.commit();
   return m;
 }
