@@ -312,12 +312,16 @@ template <bool Friction, bool Rotation, class Law>
   sums.overlap(block.worst_overlap, block.worst_pair);
 }
 
-// (6) The block's sums into the particles, in list order. Without lubrication only the contacts
-// add (the same additions in the same order, without a test on every pair).
+// (6) The block's sums into the particles and the stress sums r (x) F, in list order. Without
+// lubrication only the contacts add (the same additions in the same order, without a test on
+// every pair). With lubrication the stress rides in this loop: the loop waits on its stores into
+// the particles, and the stress's additions fill those waits (a loop of its own cost 5k more
+// cycles of a 63k-cycle explicit pass). The lambda is forced inline: called out of line it takes
+// the sums' addresses, and they stay in memory.
 template <bool Friction, bool Rotation>
 [[gnu::always_inline]] inline void block_sums(const PairBlock& b, int nq, int nc, bool apply_lub, ForceResult& out,
-                                              RunningForce& run) {
-  auto add_contact = [&](int c, int j) {
+                                              RunningForce& run, Mat3& sl, Mat3& sc) {
+  auto add_contact = [&](int c, int j, const Vec3& r, bool stress) __attribute__((always_inline)) {
     if constexpr (Friction && Rotation) {
       run.t += b.tci[c];
       out.torque[j] += b.tcj[c];
@@ -325,18 +329,24 @@ template <bool Friction, bool Rotation>
     const Vec3& Fc = b.fc[c];
     run.f += Fc;
     out.force[j] -= Fc;
+    if (stress) sc.noalias() += Fc * r.transpose();
   };
   if (!apply_lub) {
     for (int c = 0; c < nc; ++c) {
       const int k = b.contact[c];
       run.visit(b.i[k], out);
-      add_contact(c, b.j[k]);
+      add_contact(c, b.j[k], {}, false);
+    }
+    for (int c = 0; c < nc; ++c) {   // here the loop is short, and its own loop is no dearer
+      const int k = b.contact[c];
+      sc.noalias() += b.fc[c] * Vec3(b.rx[k], b.ry[k], b.rz[k]).transpose();
     }
     return;
   }
   for (int k = 0, c = 0; k < nq; ++k) {
     const int j = b.j[k];
     run.visit(b.i[k], out);
+    const Vec3 r(b.rx[k], b.ry[k], b.rz[k]);
     const Vec3 Fi(b.fx[k], b.fy[k], b.fz[k]);
     run.f += Fi;
     out.force[j] -= Fi;
@@ -344,18 +354,8 @@ template <bool Friction, bool Rotation>
       run.t += Vec3(b.tix[k], b.tiy[k], b.tiz[k]);
       out.torque[j] += Vec3(b.tjx[k], b.tjy[k], b.tjz[k]);
     }
-    if (c < nc && b.contact[c] == k) add_contact(c++, j);
-  }
-}
-
-// (6) The block's stress sums, sum r (x) F: the lubrication's over its pairs and the contacts' over
-// them, each in list order (in loops of their own, whose sums stay in registers).
-[[gnu::always_inline]] inline void block_stress(const PairBlock& b, int nq, int nc, bool apply_lub, Mat3& sl, Mat3& sc) {
-  if (apply_lub)
-    for (int k = 0; k < nq; ++k) sl.noalias() += Vec3(b.fx[k], b.fy[k], b.fz[k]) * Vec3(b.rx[k], b.ry[k], b.rz[k]).transpose();
-  for (int c = 0; c < nc; ++c) {
-    const int k = b.contact[c];
-    sc.noalias() += b.fc[c] * Vec3(b.rx[k], b.ry[k], b.rz[k]).transpose();
+    sl.noalias() += Fi * r.transpose();
+    if (c < nc && b.contact[c] == k) add_contact(c++, j, r, true);
   }
 }
 
@@ -480,8 +480,7 @@ template <bool Friction, bool Rotation, bool Midpoint, class Law>
     }
     if constexpr (Midpoint) implicit_contacts<Rotation>(b, nc, law, table, springs, spring_dt, rule, sums);
     else explicit_contacts<Friction, Rotation>(b, nc, law, table, w, springs, spring_dt, sums);
-    block_sums<Friction, Rotation>(b, nq, nc, apply_lub, out, run);
-    block_stress(b, nq, nc, apply_lub, sl, sc);
+    block_sums<Friction, Rotation>(b, nq, nc, apply_lub, out, run, sl, sc);
     if (resistance) record_block<Midpoint>(b, nq, nc, law, table, spring_dt, rule, *resistance, sums);
   }
   if (run.cur >= 0) {
@@ -494,8 +493,12 @@ template <bool Friction, bool Rotation, bool Midpoint, class Law>
     resistance->springs_size = sums.nspr;
   }
   const double inv_v = 1.0 / s.box.volume();
-  out.stress_lubrication = sl * inv_v;
-  out.stress_contact = sc * inv_v;
+  // Element by element: an Eigen product called out of line here (as GCC chooses in some builds)
+  // would take the sums' addresses and keep them in memory throughout the pair loop.
+  for (int e = 0; e < 9; ++e) {
+    out.stress_lubrication(e) = sl(e) * inv_v;
+    out.stress_contact(e) = sc(e) * inv_v;
+  }
   check_forces(s, pairs, sums.worst_overlap, sums.worst_pair, max_overlap_fraction_, out, step);
 }
 
