@@ -1,4 +1,4 @@
-// `shearfarm run`: one scene from the command line, results as JSON.
+// `shearfarm run`: one scene from the command line; its rheology printed, or written as JSON.
 #include <cmath>
 #include <fstream>
 #include <iostream>
@@ -38,6 +38,27 @@ void write_json(const std::string& path, const nlohmann::json& j) {
     auto f = open_out(path, "--json");
     f << j.dump(2) << '\n';
   }
+}
+
+// A value with its standard error, or "(no error: too few cycles)" where it is unknown.
+std::string with_error(const Estimate& e) {
+  if (std::isnan(e.err)) return fmt::format("{:.5g} (no error: too few cycles)", e.value);
+  return fmt::format("{:.5g} +- {:.2g}", e.value, e.err);
+}
+
+// The run's rheology as text, for a reader at a terminal (--json gives every field).
+void print_summary(const Scene& s, const RunResult& r, double us_per_step) {
+  std::cout << describe_scene(s) << '\n'
+            << fmt::format("  measured cycles {} ({} transient), strain {:.4g}; {} steps of dt {:.4g}, wall {:.1f} s "
+                           "({:.1f} us/step)\n",
+                           r.cycles, r.transient_cycles, r.strain, r.steps, r.dt, r.wall_seconds, us_per_step);
+  const std::pair<const char*, const SplitEstimate*> splits[] = {
+      {"eta*", &r.eta_star}, {"eta'", &r.eta_prime}, {"eta''", &r.eta_dprime}, {"N1", &r.N1}, {"N2", &r.N2}};
+  for (const auto& [name, e] : splits)
+    std::cout << fmt::format("  {:<6} {}   (hydrodynamic {:.5g}, contact {:.5g})\n", name, with_error(e->total),
+                             e->hydro.value, e->contact.value);
+  std::cout << fmt::format("  {:<6} {}\n  {:<6} {}\n", "Z", with_error(r.Z), "D_eff", with_error(r.D_eff))
+            << "  (viscosities relative to eta0, N1 and N2 over eta0 gdot; --json FILE for every field)\n";
 }
 
 void run_scene(RunOptions& o) {
@@ -80,6 +101,7 @@ void run_scene(RunOptions& o) {
   const double total_strain = s.preshear_strain + r.strain;
   j["strain_per_second"] = r.wall_seconds > 0 ? total_strain / r.wall_seconds : 0.0;
   if (!o.json.empty()) write_json(o.json, j);
+  if (o.json != "-") print_summary(sim->scene(), r, j["us_per_step"].get<double>());
 
   if (!o.save_config.empty()) {
     auto f = open_out(o.save_config, "--save-config");

@@ -501,4 +501,17 @@ TEST_CASE("shearfarm run refuses bad input with a non-zero exit and a message na
     CHECK(r.output.find(field) != std::string::npos);
   }
 }
+
+TEST_CASE("shearfarm run prints its rheology without --json, and only the JSON with --json -", "[engine][cli]") {
+  const std::string scene = "run --protocol os --gamma0 1 --phi 0.4 --particles 50 --preshear-strain 0.2 --strain 2";
+  const Ran text = run_binary(scene);
+  INFO(text.output);
+  REQUIRE(text.status == 0);
+  for (const char* what : {"eta*", "eta'", "eta''", "N1", "N2", "Z", "D_eff", "cycles", "wall"})
+    CHECK(text.output.find(what) != std::string::npos);
+  const Ran json = run_binary(scene + " --json -");
+  REQUIRE(json.status == 0);
+  CHECK(json.output.front() == '{');
+  CHECK(json.output.find("eta*") == std::string::npos);
+}
 #endif
