@@ -167,7 +167,8 @@ class Report:
     def build(self):
         self.out.mkdir(parents=True, exist_ok=True)
         state = sweep_state.load(self.rows("sweep_provenance"), self.rows("run_status"))
-        grid = ", ".join(s["grid_name"] for s in state.sweeps) or "unknown grid"
+        # Each grid once, in the order of its first sweep (a resumed or merged grid has several).
+        grid = ", ".join(dict.fromkeys(s["grid_name"] for s in state.sweeps)) or "unknown grid"
         sweep = self.sweep_section(state)
         figs = self.figure_section()
         body = ([Heading("Tables", 2, "tables")] + self.quantity_sections()

@@ -229,6 +229,26 @@ class GapsCase(unittest.TestCase):
             self.assertFalse((out / "tables" / "eta_star_rrs.csv").exists())
 
 
+class ResumedSweepCase(unittest.TestCase):
+    def test_grid_named_once_for_its_sweeps(self):
+        """A grid resumed by several sweeps (or merged from shards) is one grid in the title."""
+        with tempfile.TemporaryDirectory() as tmp:
+            db = pathlib.Path(tmp) / "resumed.sqlite"
+            make_sweep_database(db)
+            con = sqlite3.connect(db)
+            con.execute("INSERT INTO sweeps (sweep_id, grid_name, grid_text, started_at, finished_at, host, "
+                        "git_commit, build_flags, jobs) SELECT 2, grid_name, grid_text, "
+                        "'2024-06-02T08:00:00Z', '2024-06-02T09:00:00Z', host, git_commit, build_flags, jobs "
+                        "FROM sweeps WHERE sweep_id = 1")
+            con.commit()
+            con.close()
+            out = pathlib.Path(tmp) / "report"
+            result = run_report(db, out)
+            self.assertEqual(result.returncode, 0, result.stderr)
+            first = (out / "index.md").read_text().splitlines()[0]
+            self.assertEqual(first, "# shearfarm report: synthetic-tiny")
+
+
 class VersionCase(unittest.TestCase):
     def test_other_schema_version_is_refused(self):
         with tempfile.TemporaryDirectory() as tmp:
