@@ -62,6 +62,16 @@ def run_report(db, out):
                           capture_output=True, text=True)
 
 
+def altered_sweep_database(db, statement):
+    """The synthetic sweep database at db, with one SQL statement applied."""
+    make_sweep_database(db)
+    con = sqlite3.connect(db)
+    con.execute(statement)
+    con.commit()
+    con.close()
+    return db
+
+
 def number(text):
     return None if text == "" else float(text)
 
@@ -233,15 +243,12 @@ class ResumedSweepCase(unittest.TestCase):
     def test_grid_named_once_for_its_sweeps(self):
         """A grid resumed by several sweeps (or merged from shards) is one grid in the title."""
         with tempfile.TemporaryDirectory() as tmp:
-            db = pathlib.Path(tmp) / "resumed.sqlite"
-            make_sweep_database(db)
-            con = sqlite3.connect(db)
-            con.execute("INSERT INTO sweeps (sweep_id, grid_name, grid_text, started_at, finished_at, host, "
-                        "git_commit, build_flags, jobs) SELECT 2, grid_name, grid_text, "
-                        "'2024-06-02T08:00:00Z', '2024-06-02T09:00:00Z', host, git_commit, build_flags, jobs "
-                        "FROM sweeps WHERE sweep_id = 1")
-            con.commit()
-            con.close()
+            db = altered_sweep_database(
+                pathlib.Path(tmp) / "resumed.sqlite",
+                "INSERT INTO sweeps (sweep_id, grid_name, grid_text, started_at, finished_at, host, "
+                "git_commit, build_flags, jobs) SELECT 2, grid_name, grid_text, "
+                "'2024-06-02T08:00:00Z', '2024-06-02T09:00:00Z', host, git_commit, build_flags, jobs "
+                "FROM sweeps WHERE sweep_id = 1")
             out = pathlib.Path(tmp) / "report"
             result = run_report(db, out)
             self.assertEqual(result.returncode, 0, result.stderr)
@@ -252,12 +259,7 @@ class ResumedSweepCase(unittest.TestCase):
 class VersionCase(unittest.TestCase):
     def test_other_schema_version_is_refused(self):
         with tempfile.TemporaryDirectory() as tmp:
-            db = pathlib.Path(tmp) / "v99.sqlite"
-            make_sweep_database(db)
-            con = sqlite3.connect(db)
-            con.execute("PRAGMA user_version = 99")
-            con.commit()
-            con.close()
+            db = altered_sweep_database(pathlib.Path(tmp) / "v99.sqlite", "PRAGMA user_version = 99")
             result = run_report(db, pathlib.Path(tmp) / "report")
             self.assertNotEqual(result.returncode, 0)
             self.assertIn("schema version 99", result.stderr)
