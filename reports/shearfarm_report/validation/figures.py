@@ -41,28 +41,37 @@ def figures(data, out):
 
 
 def _panels(data, out, keys, points, ylabel, name, title, logy=False, steady=True, ref=None):
-    """One panel per (phi, mu) in `keys`: OS, RS and RRS against gamma0, SS dotted if `steady`,
-    and `ref(ax, phi)` drawn over it. None without a curve."""
+    """A grid of panels, a row per phi and a column per mu (the paper's layout), each with OS, RS
+    and RRS against gamma0, SS dotted if `steady`, and `ref(ax, phi)` drawn over it. None without
+    a curve."""
     if not keys:
         return None
-    fig, axes = style.plt.subplots(1, len(keys), figsize=(3.6 * len(keys), 3.1), squeeze=False)
-    for ax, (phi, mu) in zip(axes[0], keys):
-        for s in ("os", "rs", "rrs"):
-            c = data.curve(points, s, phi, mu)
-            _errorbar(ax, c, marker=style.PROTOCOL_MARKERS[s], color=style.PROTOCOL_COLOURS[s],
-                      label=s.upper())
-        sp = data.steady(points, phi, mu) if steady else None
-        if sp is not None:
-            ax.axhline(sp.value, color=style.PROTOCOL_COLOURS["ss"], linestyle=":", label="SS")
-        if ref is not None:
-            ref(ax, phi)
-        ax.set_xscale("log")
-        if logy:
-            ax.set_yscale("log")
-        ax.set_xlabel(r"$\gamma_0$")
-        ax.set_ylabel(ylabel)
-        ax.set_title(rf"$\phi = {formatting.phi(phi)}$, $\mu_c = {formatting.parameter(mu)}$", fontsize=9)
-        ax.legend(fontsize=7)
+    phis = sorted({phi for phi, _ in keys})
+    mus = sorted({mu for _, mu in keys})
+    fig, axes = style.plt.subplots(len(phis), len(mus), figsize=(3.6 * len(mus), 2.9 * len(phis) + 0.4),
+                                   squeeze=False, sharex=True, layout="constrained")
+    for i, phi in enumerate(phis):
+        for j, mu in enumerate(mus):
+            ax = axes[i][j]
+            if (phi, mu) not in keys:
+                ax.set_visible(False)
+                continue
+            for s in ("os", "rs", "rrs"):
+                c = data.curve(points, s, phi, mu)
+                _errorbar(ax, c, marker=style.PROTOCOL_MARKERS[s], color=style.PROTOCOL_COLOURS[s],
+                          label=s.upper())
+            sp = data.steady(points, phi, mu) if steady else None
+            if sp is not None:
+                ax.axhline(sp.value, color=style.PROTOCOL_COLOURS["ss"], linestyle=":", label="SS")
+            if ref is not None:
+                ref(ax, phi)
+            ax.set_xscale("log")
+            if logy:
+                ax.set_yscale("log")
+            ax.set_xlabel(r"$\gamma_0$")
+            ax.set_ylabel(ylabel)
+            ax.set_title(rf"$\phi = {formatting.phi(phi)}$, $\mu_c = {formatting.parameter(mu)}$", fontsize=9)
+            ax.legend(fontsize=7)
     fig.suptitle(title, fontsize=10)
     return style.save(fig, out, name)
 
