@@ -150,10 +150,20 @@ std::string status_report(Database& db, bool writer_alive) {
                        failed.column_int(7), failed.column_text(6));
   }
 
-  // The ETA of each sweep with unfinished runs: a later sweep of the same runs (a resubmitted
-  // shard) may have finished them since.
-  for (const SweepLine& s : sweeps)
-    if (s.unfinished > 0) out += fmt::format("sweep #{}: {} runs unfinished, {}\n", s.id, s.unfinished, eta_text(c, s));
+  // The ETA of each sweep with unfinished runs that no later sweep holds: a resumed or
+  // resubmitted shard is a later sweep of the same runs, and its ETA is the one that counts.
+  auto superseded = c.prepare(
+      "SELECT NOT EXISTS (SELECT 1 FROM sweep_runs a JOIN runs r USING (run_key) WHERE a.sweep_id = ?1 AND "
+      "r.status IN ('pending','running') AND NOT EXISTS (SELECT 1 FROM sweep_runs b WHERE b.run_key = a.run_key "
+      "AND b.sweep_id > ?1))");
+  for (const SweepLine& s : sweeps) {
+    if (s.unfinished == 0) continue;
+    superseded.bind(1, s.id);
+    superseded.step();
+    const bool later = superseded.column_int(0) != 0;
+    superseded.reset();
+    if (!later) out += fmt::format("sweep #{}: {} runs unfinished, {}\n", s.id, s.unfinished, eta_text(c, s));
+  }
   if (total > 0 && counts["done"] == total) out += "all runs in the database are done\n";
   return out;
 }

@@ -314,6 +314,26 @@ TEST_CASE("SIGINT and SIGUSR1 stop the sweep like SIGTERM; a second sweep on the
   }
 }
 
+TEST_CASE("status gives the ETA of unfinished runs once, for the latest sweep that holds them",
+          "[sweep][status]") {
+  const fs::path db = scratch() / "twice-interrupted.sqlite";
+  for (const char* tag : {"first-stop", "second-stop"}) {
+    auto [o, log] = sweep_until_cycles(db, 2, tag);
+    INFO(o.err << log);
+    REQUIRE(o.code == 128 + SIGTERM);
+  }
+  const Outcome status = run({"status", "--db", db.string()}, "twice-status");
+  INFO(status.out << status.err);
+  REQUIRE(status.code == 0);
+  // Both sweeps are listed, but the second holds every run the first left: one ETA, the second's.
+  CHECK_THAT(status.out, Catch::Contains("sweep #1: grid") && Catch::Contains("sweep #2: grid"));
+  const std::regex eta_line(R"(sweep #(\d+): \d+ runs unfinished, ETA)");
+  std::vector<std::string> ids;
+  for (auto it = std::sregex_iterator(status.out.begin(), status.out.end(), eta_line); it != std::sregex_iterator(); ++it)
+    ids.push_back((*it)[1]);
+  CHECK(ids == std::vector<std::string>{"2"});
+}
+
 TEST_CASE("a corrupted checkpoint (flipped byte, truncated file) is reported and its run restarts clean",
           "[sweep][checkpoint]") {
   const fs::path& reference = reference_db();
