@@ -2,8 +2,10 @@
 
 gamma_0,m is the vertex of the parabola through the lowest measured eta* and its two
 neighbours, in log gamma0 (the grid is logarithmic). Its 68% interval comes from resampling
-every eta* within its standard error (Gaussian, fixed seed); when an error is unknown, from
-the half-width of the bracketing bins instead. A minimum at the edge of the grid is not
+every eta* within its standard error (Gaussian, fixed seed), widened by a quarter of the grid
+step either side: the curve is not a parabola across two bins, and that error of the vertex
+does not shrink with the errors of eta*. When an error is unknown, the interval is the
+half-width of the bracketing bins instead. A minimum at the edge of the grid is not
 bracketed: gamma_0,m is then left empty, not extrapolated.
 """
 
@@ -62,7 +64,13 @@ def estimate(curve, rng=None):
         inside = np.isfinite(xs)
         share = inside.mean()
         lo, hi = np.percentile(xs[inside], [16, 84]) if inside.any() else (xv, xv)
-        method = "parabola in log γ0; 68% interval from resampling η* within its errors"
+        step = (x[j + 1] - x[j - 1]) / 8   # a quarter of the mean grid step around the minimum
+        lo, hi = min(lo, xv) - step, max(hi, xv) + step
+        method = ("parabola in log γ0; 68% interval from resampling η* within its errors, "
+                  "± a quarter grid step for the parabola's own error")
+        coarse = [formatting.parameter(p.gamma0) for p in pts[j - 1:j + 2] if p.coarse]
+        if coarse:
+            note = "; ".join(filter(None, [note, "coarse error at γ0 = " + ", ".join(coarse)]))
         held = [formatting.parameter(p.gamma0) for p, e in zip(pts, errs) if not np.isfinite(e)]
         if held:
             note = "; ".join(filter(None, [note, "error unknown at γ0 = " + ", ".join(held)

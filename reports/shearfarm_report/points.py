@@ -25,6 +25,7 @@ class Point:
     err: float | None      # None: error unknown (or the quantity has no error column)
     status: str            # 'done' or the state of its runs: 'failed', 'running', 'pending'
     seeds: int             # done runs averaged
+    coarse: bool = False   # err is the validation's coarse error of a run whose stored error is unknown
 
     @property
     def has_value(self):
@@ -56,12 +57,13 @@ def collect(rows, column, err_column=None):
             err = None
             if err_column and all(r.get(err_column) is not None for r in with_value):
                 err = math.sqrt(sum(float(r[err_column]) ** 2 for r in with_value)) / n
+            coarse = bool(err_column) and any(r.get(err_column + "_coarse") for r in with_value)
             status = "done"
         else:
-            value, err, n = None, None, 0
+            value, err, n, coarse = None, None, 0, False
             states = {r.get("status") for r in group["rows"]}
             status = next((s for s in NOT_DONE_PRIORITY if s in states), "done")
-        points.append(Point(series, group["name"], phi, mu, gamma0, value, err, status, n))
+        points.append(Point(series, group["name"], phi, mu, gamma0, value, err, status, n, coarse))
     points.sort(key=lambda p: (protocols.sort_key(p.series), p.phi, p.mu,
                                -1.0 if p.gamma0 is None else p.gamma0))
     return points

@@ -45,6 +45,7 @@ def load(con, grid):
                 if k not in ("run_key", "protocol", "phi", "mu", "gamma0", "theta0", "seed",
                              "status", "particles", "run_strain"):
                     r[k] = None
+    add_coarse_errors(con, rows)
     keys = {r["run_key"] for r in rows}
     gofr = [dict(r) for r in con.execute(
         "SELECT run_key, h_lo, h_hi, theta_lo, theta_hi, g FROM gofr")] if keys else []
@@ -53,6 +54,45 @@ def load(con, grid):
                           ).fetchone()[0]
     res = [dict(r) for r in con.execute("SELECT * FROM validation_resistance")] if has_res else []
     return rows, gofr, res
+
+
+# The per-cycle series (cycles table) of each quantity that has one, by results column.
+CYCLE_SERIES = ("eta_star", "eta_star_contact", "N1", "N2", "Z")
+# Fewer measured cycles than the engine's min_run_cycles: not even a coarse error.
+MIN_RUN_CYCLES = 20
+QUARTERS = 4
+
+
+def coarse_error(values):
+    """Half the range of the means of the four quarters of a run's measured cycles; None for
+    fewer than MIN_RUN_CYCLES values. For independent quarters it is about twice the standard
+    error of the mean (the expected range of four normal values is 2.06 of their deviation, and
+    the mean's error is half of it); for a drifting series it spans the drift."""
+    values = np.asarray(values, dtype=float)
+    if len(values) < MIN_RUN_CYCLES or not np.isfinite(values).all():
+        return None
+    means = [q.mean() for q in np.array_split(values, QUARTERS)]
+    return (max(means) - min(means)) / 2
+
+
+def add_coarse_errors(con, rows):
+    """Gives each done run whose stored error of a CYCLE_SERIES quantity is unknown (fewer than 8
+    batches of its correlated cycles, docs/statistics.md) the coarse error of its per-cycle series
+    after the transient, flagged `<err column>_coarse`."""
+    for r in rows:
+        if r["status"] != "done":
+            continue
+        missing = [c for c in CYCLE_SERIES if r.get(c) is not None and r.get(c + "_err") is None]
+        if not missing:
+            continue
+        cols = ", ".join(missing)
+        kept = con.execute(f"SELECT {cols} FROM cycles WHERE run_key = ? AND cycle >= ? ORDER BY cycle",
+                           (r["run_key"], r.get("transient_cycles") or 0)).fetchall()
+        for i, c in enumerate(missing):
+            e = coarse_error([row[i] for row in kept]) if all(row[i] is not None for row in kept) else None
+            if e is not None:
+                r[c + "_err"] = e
+                r[c + "_err_coarse"] = True
 
 
 class Data:
@@ -82,10 +122,10 @@ class Data:
 
 
 def m(p):
-    """Measured text of a point."""
+    """Measured text of a point; a coarse error is marked so."""
     if p is None or not p.has_value:
         return "—" if p is None else f"— ({p.status})"
-    return formatting.measured_text(p.value, p.err)
+    return formatting.measured_text(p.value, p.err) + (" (coarse)" if p.coarse else "")
 
 
 def known(*points):
@@ -96,8 +136,10 @@ def known(*points):
 def gm_text(e):
     if e["gamma_0m"] is None:
         return f"not bracketed ({e['note']})"
+    coarse = [n for n in e["note"].split("; ") if n.startswith("coarse error")]
     return (f"{e['gamma_0m']:.3g} [{e['low']:.3g}, {e['high']:.3g}]"
-            + ("" if e["method"].endswith("errors") else " (interval from bin widths: η* errors unknown)"))
+            + ("" if resolved(e) else " (interval from bin widths: η* errors unknown)")
+            + "".join(f" ({n})" for n in coarse))
 
 
 def gm_estimates(data, series):
@@ -109,7 +151,7 @@ def gm_estimates(data, series):
 
 def resolved(e):
     """gamma_0,m with an interval from the errors (not from bin widths)."""
-    return e["gamma_0m"] is not None and e["method"].endswith("errors")
+    return e["gamma_0m"] is not None and "within its errors" in e["method"]
 
 
 def sigma_above(a, b):

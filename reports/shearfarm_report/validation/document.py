@@ -47,7 +47,14 @@ def build(con, db_path, grid, out):
              if sweeps else "Sweeps: none.", "",
              "Every check: the claim and its source, the measured value (± standard error), the "
              "tolerance and why, and PASS, FAIL or UNDECIDED. UNDECIDED is never a pass: it says "
-             "what would decide the check.", ""]
+             "what would decide the check.", "",
+             "Where a run's stored standard error is unknown (fewer than 8 batches of its "
+             "correlated cycles, docs/statistics.md: an OS run at small γ0 whose cycles are a "
+             "small strain each, or one still drifting toward its absorbing state), the checks use "
+             "a coarse error, marked \"(coarse)\": half the range of the means of the four "
+             "quarters of the run's measured cycles. For independent quarters that is about twice "
+             "the standard error; for a drifting series it spans the drift. D_eff has no per-cycle "
+             "series and no coarse error.", ""]
     if grid == "quick":
         lines += ["The quick grid runs N = 50 for 40 strain units: it shows signs and orders of "
                   "magnitude (resistances, dilute limit, steady-shear viscosity and normal stresses); "

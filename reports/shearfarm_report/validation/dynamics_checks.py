@@ -7,7 +7,7 @@ import numpy as np
 
 from .. import formatting, pine
 from .common import FAIL, PASS, UNDECIDED, Check, combine, gm_estimates, gm_text, m, resolved
-from .sources import CONTACT_SHARE, MIN_DYNAMIC_STRAIN, PAPER
+from .sources import CONTACT_SHARE, MIN_DYNAMIC_STRAIN, PAPER, ZERO_Z_SHARE
 
 
 def critical_amplitude(curve):
@@ -39,17 +39,24 @@ def check_os_absorbing(data):
     for (phi, mu) in sorted(data.curves("os")):
         label = f"OS φ {formatting.phi(phi)} μc {formatting.parameter(mu)}"
         _, _, lo, hi = pine.critical_amplitude(phi)
-        small = [p for p in data.curve(data.z, "os", phi, mu) if p.has_value and p.gamma0 <= lo / 2]
+        zs = [p for p in data.curve(data.z, "os", phi, mu) if p.has_value]
+        small = [p for p in zs if p.gamma0 <= lo / 2]
+        large = [p.value for p in zs if p.gamma0 >= hi]
         if not small:
             verdicts.append(UNDECIDED)
             rows.append(f"{label}: no γ0 at or below half of Pine's band ({lo:.3g}-{hi:.3g})")
+        if small and not large:
+            verdicts.append(UNDECIDED)
+            rows.append(f"{label}: no γ0 above Pine's band to compare Z with")
+        z_free = ZERO_Z_SHARE * max(large) if large else None
         for p in small:
             share = contact_share(data, "os", phi, mu, p.gamma0)
-            ok_z = None if p.err is None else p.value <= 0.1 + 2 * p.err
+            ok_z = None if p.err is None or z_free is None else p.value <= z_free + 2 * p.err
             verdicts.append(UNDECIDED if ok_z is None or share is None else
                             PASS if ok_z and share <= CONTACT_SHARE else FAIL)
-            rows.append(f"{label} γ0 = {formatting.parameter(p.gamma0)}: Z {m(p)}, contact share of η* "
-                        f"{'—' if share is None else f'{share:.4f}'}")
+            rows.append(f"{label} γ0 = {formatting.parameter(p.gamma0)}: Z {m(p)}"
+                        + ("" if z_free is None else f" (bound {z_free:.3g})")
+                        + f", contact share of η* {'—' if share is None else f'{share:.4f}'}")
     return Check(
         "os-absorbing", "paper",
         "OS: Z ≈ 0 at small γ0 (absorbing, contact-free states), and the contact part of η* "
@@ -57,11 +64,13 @@ def check_os_absorbing(data):
         f"{PAPER} §3.3 (Fig. f:contacts_cyc_amp_fric_phi_OS_RS), §3.1 (Fig. f:stress_budget_OS_RS)",
         "; ".join(rows) or "no OS curve",
         "Well below the transition (γ0 at most half the low corner of Pine's band, where the "
-        "transition's own rise does not reach): Z ≤ 0.1 (+2σ; 0.1 is one contact per "
-        f"20 particles) and contact share of η* ≤ {100 * CONTACT_SHARE:.0f}% (the paper grid's "
-        "target relative error of η*: below it the contact part is not resolvable).",
+        f"transition's own rise does not reach): Z ≤ {100 * ZERO_Z_SHARE:.0f}% (+2σ) of the "
+        "curve's largest Z above Pine's band (the irreversible state; the paper plots Z on that "
+        "scale, where this is indistinguishable from 0) and contact share of η* ≤ "
+        f"{100 * CONTACT_SHARE:.0f}% (the paper grid's target relative error of η*: below it the "
+        "contact part is not resolvable).",
         combine(verdicts),
-        "OS at γ0 ≤ half of Pine's band with Z errors (a few cycles suffice).",
+        "OS at γ0 ≤ half of Pine's band with Z errors, and above the band (a few cycles suffice).",
         "dynamics")
 
 

@@ -43,7 +43,8 @@ def check_os_minimum(data):
         f"{PAPER} §3.1 (Fig. f:comp_viscosities_OS_RS); Bricker & Butler 2006 experiments",
         "; ".join(rows) or "no OS curve at φ = 0.40",
         "γ0,m (parabola vertex in log γ0 through the lowest point and its neighbours, 68% "
-        "interval from resampling η* within its errors) within a factor 2 of 1, i.e. within one "
+        "interval from resampling η* within its errors, ± a quarter grid step for the "
+        "parabola's own error) within a factor 2 of 1, i.e. within one "
         "or two steps of the paper's log grid (ratio 1.62); the interior minimum at least 2σ "
         "below both ends of the curve (non-monotonic, not noise). All three μc needed.",
         verdict,

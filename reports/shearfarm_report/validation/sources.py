@@ -20,6 +20,9 @@ N2_OVER_TAU = -4.4   # times phi^3
 N1_OVER_TAU = -0.8   # times phi^3
 # Contact share of eta* that is resolvable: the paper grid's target relative error of eta*.
 CONTACT_SHARE = 0.02
+# Z of a contact-free (absorbing) state, as a share of the same curve's irreversible Z: the
+# paper plots Z on that scale, where 5% of it cannot be told from 0.
+ZERO_Z_SHARE = 0.05
 
 # Measured strain below which an MSD slope or a g(h, theta) is a transient, not a verdict: the
 # paper measures 300-600; a third of its minimum.

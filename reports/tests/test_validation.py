@@ -1,0 +1,91 @@
+#!/usr/bin/python3
+"""Checks of the validation report (reports/make_validation.py) against the synthetic database:
+
+    /usr/bin/python3 -m unittest discover -s reports/tests -v
+
+tests/test_validate.cpp runs the validation through the `shearfarm` binary as well.
+"""
+import pathlib
+import sqlite3
+import subprocess
+import sys
+import tempfile
+import unittest
+
+HERE = pathlib.Path(__file__).resolve().parent
+REPORTS = HERE.parent
+PYTHON = "/usr/bin/python3"   # Debian's, the one with python3-matplotlib
+
+sys.path.insert(0, str(HERE))
+sys.path.insert(0, str(REPORTS))
+import synthetic_sweep  # noqa: E402
+from shearfarm_report.validation.common import coarse_error  # noqa: E402
+
+OS_CURVE = "protocol = 'os' AND phi = 0.4 AND mu = 0.0"
+
+
+def validation_of(db, out):
+    """validation.md of `db` read as the full grid (its one sweep renamed 'paper')."""
+    result = subprocess.run([PYTHON, str(REPORTS / "make_validation.py"), "--db", str(db), "--grid", "full",
+                             "--out", str(out)], capture_output=True, text=True)
+    if result.returncode != 0:
+        raise AssertionError(result.stdout + result.stderr)
+    return (out / "validation.md").read_text()
+
+
+def os_minimum_line(md):
+    """The os-minimum check's measured line of OS at phi = 0.40, mu = 0."""
+    section = md[md.index("### os-minimum"):md.index("### rs-minimum")]
+    return next(line for line in section.splitlines() if "μc = 0.0: γ0,m" in line)
+
+
+class CoarseErrorCase(unittest.TestCase):
+    def test_half_range_of_quarter_means(self):
+        # Quarters of 10 values with means 1, 2, 3, 5: half the range is 2.
+        values = [1.0] * 10 + [2.0] * 10 + [3.0] * 10 + [5.0] * 10
+        self.assertAlmostEqual(coarse_error(values), 2.0)
+
+    def test_covers_a_drift(self):
+        # A linear drift from 0 to 1 over 100 cycles: the quarter means span 0.75 of it.
+        values = [c / 99 for c in range(100)]
+        self.assertAlmostEqual(coarse_error(values), 0.75 / 2 * 100 / 99, places=12)
+
+    def test_too_few_cycles_or_nan_give_none(self):
+        self.assertIsNone(coarse_error([1.0] * 19))
+        self.assertIsNone(coarse_error([1.0] * 30 + [float("nan")]))
+
+
+class UnknownErrorCase(unittest.TestCase):
+    def test_unknown_errors_get_coarse_ones_in_the_validation_only(self):
+        with tempfile.TemporaryDirectory() as tmp:
+            db = pathlib.Path(tmp) / "synthetic.sqlite"
+            synthetic_sweep.fill(db)
+            con = sqlite3.connect(db)
+            con.execute("UPDATE sweeps SET grid_name = 'paper'")
+            con.execute("INSERT INTO sweep_runs SELECT 1, run_key FROM runs")
+            con.commit()
+            known = os_minimum_line(validation_of(db, pathlib.Path(tmp) / "known"))
+            self.assertNotIn("bin widths", known)
+            # The stored errors of one OS curve unknown, as the engine stores them below 8 batches.
+            con.execute(f"UPDATE results SET eta_star_err = NULL WHERE run_key IN "
+                        f"(SELECT run_key FROM runs WHERE {OS_CURVE})")
+            con.commit()
+            stored = con.execute(f"SELECT count(*) FROM results JOIN runs USING (run_key) WHERE {OS_CURVE} "
+                                 "AND eta_star_err IS NULL").fetchone()[0]
+            con.close()
+            md = validation_of(db, pathlib.Path(tmp) / "unknown")
+            line = os_minimum_line(md)
+            # gamma_0,m is still resolved, from the coarse errors of the per-cycle series, and says so.
+            self.assertNotIn("bin widths", line)
+            self.assertIn("coarse error at γ0", line)
+            self.assertIn("(coarse)", md[md.index("### os-minimum"):md.index("### rs-minimum")])
+            # The database is read, never written: its errors stay unknown.
+            con = sqlite3.connect(db)
+            self.assertEqual(con.execute(f"SELECT count(*) FROM results JOIN runs USING (run_key) WHERE "
+                                         f"{OS_CURVE} AND eta_star_err IS NULL").fetchone()[0], stored)
+            con.close()
+            self.assertGreater(stored, 3)
+
+
+if __name__ == "__main__":
+    unittest.main()
