@@ -55,9 +55,11 @@ def steady_viscosity(phi, mu):
 
 
 def minimum_amplitude(protocol, phi, mu):
-    # gamma_0,m decreases with phi and mu and is smaller in RS than in OS (paper Sec. 3.1).
-    g = 0.9 * (phi / 0.40) ** -3 * (1.0 - 0.3 * mu)
-    return g * (0.5 if protocol == "rs" else 1.0)
+    # gamma_0,m decreases with phi and mu and is smaller in RS than in OS, the protocols
+    # approaching each other as phi grows (paper Sec. 3.1): RS at half of OS at phi = 0.40, at
+    # OS's at phi = 0.55.
+    g = 0.9 * (phi / 0.40) ** -5 * (1.0 - 0.3 * mu)
+    return g * (0.5 + 0.5 * (phi - 0.40) / 0.15 if protocol == "rs" else 1.0)
 
 
 def smooth_step(x, x0, power=4):

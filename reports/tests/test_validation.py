@@ -20,6 +20,7 @@ sys.path.insert(0, str(HERE))
 sys.path.insert(0, str(REPORTS))
 import synthetic_sweep  # noqa: E402
 from shearfarm_report.validation.common import coarse_error  # noqa: E402
+from shearfarm_report.validation.rheology_checks import approach_verdict, log_gap  # noqa: E402
 
 OS_CURVE = "protocol = 'os' AND phi = 0.4 AND mu = 0.0"
 
@@ -53,6 +54,28 @@ class CoarseErrorCase(unittest.TestCase):
     def test_too_few_cycles_or_nan_give_none(self):
         self.assertIsNone(coarse_error([1.0] * 19))
         self.assertIsNone(coarse_error([1.0] * 30 + [float("nan")]))
+
+
+class ApproachCase(unittest.TestCase):
+    """gm-trends: the protocols' gamma_0,m approach each other as phi grows."""
+
+    @staticmethod
+    def estimate(g, factor):
+        return dict(gamma_0m=g, low=g / factor, high=g * factor)
+
+    def test_log_gap_and_its_width(self):
+        gap, width = log_gap(self.estimate(0.8, 1.2), self.estimate(0.4, 1.2))
+        self.assertAlmostEqual(gap, 0.6931471805599453)
+        self.assertAlmostEqual(width, 2 ** 0.5 * 0.1823215567939546)
+
+    def test_gaps_within_their_intervals_decide_nothing(self):
+        # 0.71 -> 0.75 with intervals of +-0.3: neither closer nor farther apart.
+        self.assertEqual(approach_verdict((0.71, 0.3), (0.75, 0.3)), "UNDECIDED")
+        self.assertEqual(approach_verdict((0.71, 0.3), (0.65, 0.3)), "UNDECIDED")
+
+    def test_resolved_gaps_decide(self):
+        self.assertEqual(approach_verdict((1.0, 0.2), (0.3, 0.2)), "PASS")
+        self.assertEqual(approach_verdict((0.3, 0.2), (1.0, 0.2)), "FAIL")
 
 
 class UnknownErrorCase(unittest.TestCase):

@@ -83,6 +83,20 @@ def check_rs_vs_os(data):
         "viscosity")
 
 
+def log_gap(os_est, rs_est):
+    """(|ln(gamma_0m^OS / gamma_0m^RS)|, its 68% half-width from the two estimates' intervals)."""
+    def half(e):
+        return (math.log(e["high"]) - math.log(e["low"])) / 2
+    return abs(math.log(os_est["gamma_0m"] / rs_est["gamma_0m"])), math.hypot(half(os_est), half(rs_est))
+
+
+def approach_verdict(first, last):
+    """PASS when the gap (log_gap) at the largest phi is below the one at the smallest with their
+    68% intervals apart, FAIL when above with the intervals apart, else UNDECIDED."""
+    (g1, s1), (g2, s2) = first, last
+    return PASS if g2 + s2 < g1 - s1 else FAIL if g2 - s2 > g1 + s1 else UNDECIDED
+
+
 def check_gm_trends(data):
     rows, dec, approach = [], [], []
     for series in ("os", "rs"):
@@ -97,14 +111,15 @@ def check_gm_trends(data):
                             f"(φ {formatting.phi(p1)}) → {b['gamma_0m']:.3g} (φ {formatting.phi(p2)}): {v}")
     eo, er = gm_estimates(data, "os"), gm_estimates(data, "rs")
     for mu in sorted({mu for _, mu in eo}):
-        gaps = [(phi, abs(math.log(eo[(phi, mu)]["gamma_0m"] / er[(phi, mu)]["gamma_0m"])))
+        gaps = [(phi, log_gap(eo[(phi, mu)], er[(phi, mu)]))
                 for phi in sorted(p for p, q in eo if q == mu)
                 if (phi, mu) in er and resolved(eo[(phi, mu)]) and resolved(er[(phi, mu)])]
         if len(gaps) >= 2:
-            v = PASS if gaps[-1][1] < gaps[0][1] else FAIL
+            v = approach_verdict(gaps[0][1], gaps[-1][1])
             approach.append(v)
             rows.append(f"μc = {formatting.parameter(mu)}: |ln(γ0,m OS/RS)| "
-                        + " → ".join(f"{g:.2f} (φ {formatting.phi(p)})" for p, g in gaps) + f": {v}")
+                        + " → ".join(f"{g:.2f} ± {sg:.2f} (φ {formatting.phi(p)})" for p, (g, sg) in gaps)
+                        + f": {v}")
     verdict = combine(dec + approach) if dec and approach else UNDECIDED
     return Check(
         "gm-trends", "paper",
@@ -112,7 +127,8 @@ def check_gm_trends(data):
         f"{PAPER} §3.1",
         "; ".join(rows) or "fewer than two φ with a resolved γ0,m per protocol and μc",
         "Decrease: the 68% intervals at consecutive φ do not overlap, in the right order. "
-        "Approach: |ln(γ0,m^OS/γ0,m^RS)| smaller at the largest φ than at the smallest.",
+        "Approach: |ln(γ0,m^OS/γ0,m^RS)| smaller at the largest φ than at the smallest, their "
+        "68% intervals (from the two γ0,m intervals) apart; overlapping intervals are UNDECIDED.",
         verdict,
         "resolved γ0,m at φ = 0.40, 0.50, 0.55 for OS and RS (paper grid)." if verdict == UNDECIDED else "",
         "viscosity")
