@@ -84,8 +84,11 @@ def model(protocol, phi, mu, gamma0):
     floor = 0.02 if protocol in ("os", "rrs") else 0.25
     contact = contact_ss * (floor + (1 - floor) * above)
     bump = 0.02 * eta_ss * (1 + 4 * mu) * math.exp(-x * x)   # slightly positive N1 near gamma_0,m
-    N1 = -0.05 * eta_ss * above + bump
-    N2 = -0.3 * eta_ss * above
+    # Stored over eta0 gdot0: in OS |gdot| averages 2 gdot0 / pi, so a Stokes response gives 2/pi
+    # of the SS normal stresses (engine/rheology.cpp); RS and RRS keep |gdot| = gdot0.
+    rate = 2 / math.pi if protocol == "os" else 1.0
+    N1 = (-0.05 * eta_ss * above + bump) * rate
+    N2 = -0.3 * eta_ss * above * rate
     Z_ss = 5.5 * phi / 0.55 - 2.0 * mu
     Z = Z_ss * (0.01 + 0.99 * above) if protocol in ("os", "rrs") else Z_ss * (0.3 + 0.7 * above)
     if protocol in ("os", "rrs"):

@@ -20,7 +20,8 @@ sys.path.insert(0, str(HERE))
 sys.path.insert(0, str(REPORTS))
 import synthetic_sweep  # noqa: E402
 from shearfarm_report.validation.common import coarse_error  # noqa: E402
-from shearfarm_report.validation.rheology_checks import approach_verdict, log_gap  # noqa: E402
+from shearfarm_report.points import Point  # noqa: E402
+from shearfarm_report.validation.rheology_checks import approach_verdict, log_gap, per_mean_rate  # noqa: E402
 
 OS_CURVE = "protocol = 'os' AND phi = 0.4 AND mu = 0.0"
 
@@ -76,6 +77,31 @@ class ApproachCase(unittest.TestCase):
     def test_resolved_gaps_decide(self):
         self.assertEqual(approach_verdict((1.0, 0.2), (0.3, 0.2)), "PASS")
         self.assertEqual(approach_verdict((0.3, 0.2), (1.0, 0.2)), "FAIL")
+
+
+class MeanRateCase(unittest.TestCase):
+    def test_os_normal_stresses_per_mean_rate(self):
+        # OS N2 stored over gdot0: a Stokes response at 2/pi of SS compares as SS per mean rate.
+        p = Point("os", "OS", 0.5, 0.0, 10.0, -2 / 3.141592653589793, 0.01, "done", 1)
+        q = per_mean_rate(p, "os")
+        self.assertAlmostEqual(q.value, -1.0)
+        self.assertAlmostEqual(q.err, 0.01 * 3.141592653589793 / 2)
+        self.assertIs(per_mean_rate(p, "rs"), p)
+
+    def test_synthetic_os_saturates_at_the_steady_value(self):
+        with tempfile.TemporaryDirectory() as tmp:
+            db = pathlib.Path(tmp) / "synthetic.sqlite"
+            synthetic_sweep.fill(db)
+            con = sqlite3.connect(db)
+            con.execute("UPDATE sweeps SET grid_name = 'paper'")
+            con.execute("INSERT INTO sweep_runs SELECT 1, run_key FROM runs")
+            con.commit()
+            con.close()
+            md = validation_of(db, pathlib.Path(tmp) / "v")
+            section = md[md.index("### normal-stresses"):md.index("### os-absorbing")]
+            # The synthetic OS N2 is stored at 2/pi of SS, as the engine stores a Stokes response.
+            self.assertNotIn("saturation FAIL", section)
+            self.assertIn("OS φ 0.55 μc 0.0: N2 per mean rate(γ0 = 5.0)/N2_SS = 1.01", section)
 
 
 class UnknownErrorCase(unittest.TestCase):

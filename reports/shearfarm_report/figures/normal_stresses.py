@@ -46,4 +46,13 @@ def draw(rows):
     fig.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, 0.0),
                ncol=min(len(handles), 7))
     fig.tight_layout()
-    return Drawing(fig, absent_notes(first) + tally.notes())
+    notes = absent_notes(first) + tally.notes()
+    if "os" in periodic:
+        notes.append(OS_RATE_NOTE)
+    return Drawing(fig, notes)
+
+
+# Why OS's curves end below the SS line: the scaling, not the physics.
+OS_RATE_NOTE = ("OS N1 and N2 are cycle means over η0 γ̇0, the rate's amplitude; the rate's magnitude "
+                "averages 2γ̇0/π over a cycle, so a rate-independent (Stokes) response saturates at "
+                "2/π = 0.64 of its SS value at large γ0. RS and RRS keep |γ̇| = γ̇0.")

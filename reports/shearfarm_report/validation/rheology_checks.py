@@ -1,5 +1,6 @@
 """Checks of the paper's rheology claims (§3.1): the viscosity minimum gamma_0,m, its trends with
 phi and protocol, the large-amplitude limit and the normal stress differences."""
+import dataclasses
 import math
 
 from .. import formatting
@@ -170,12 +171,25 @@ def check_large_amplitude(data):
         "viscosity")
 
 
+# OS's N1 and N2 are cycle means over eta0 gdot0 (the rate amplitude, engine/rheology.cpp),
+# while |gdot| averages 2 gdot0 / pi over an OS cycle: a rate-independent (Stokes) response then
+# gives 2/pi of the SS value. Against SS, OS's are compared times pi/2, per the mean rate.
+# RS and RRS keep |gdot| = gdot0.
+MEAN_RATE_FACTOR = {"os": math.pi / 2}
+
+
+def per_mean_rate(p, series):
+    """The point scaled by the cycle's mean |gdot| instead of its amplitude (MEAN_RATE_FACTOR)."""
+    f = MEAN_RATE_FACTOR.get(series, 1.0)
+    return p if f == 1.0 else dataclasses.replace(p, value=p.value * f, err=None if p.err is None else p.err * f)
+
+
 def check_normal_stresses(data):
     rows, onset, sat, n1pos = [], [], [], {}
     for series in ("os", "rs"):
         e = gm_estimates(data, series)
         for (phi, mu), est in sorted(e.items()):
-            n2 = [p for p in data.curve(data.n2, series, phi, mu) if p.has_value]
+            n2 = [per_mean_rate(p, series) for p in data.curve(data.n2, series, phi, mu) if p.has_value]
             n1 = [p for p in data.curve(data.n1, series, phi, mu) if p.has_value]
             ss2 = data.steady(data.n2, phi, mu)
             label = f"{series.upper()} φ {formatting.phi(phi)} μc {formatting.parameter(mu)}"
@@ -197,14 +211,15 @@ def check_normal_stresses(data):
                 v.append(UNDECIDED if p.err is None else PASS if p.value < -2 * p.err else
                          FAIL if p.value > 2 * p.err else UNDECIDED)
             onset.append(combine(v) if below and above else UNDECIDED)
-            rows.append(f"{label}: γ0,m {g:.3g}; N2 below γ0,m/2: "
+            scaled = " per mean rate" if series in MEAN_RATE_FACTOR else ""
+            rows.append(f"{label}: γ0,m {g:.3g}; N2{scaled} below γ0,m/2: "
                         + ", ".join(m(p) for p in below) + "; above 2γ0,m: " + ", ".join(m(p) for p in above)
                         + f"; SS N2 {m(ss2)}")
             if ss2 is not None and known(n2[-1], ss2) and n2[-1].gamma0 >= 5:
                 r = n2[-1].value / ss2.value
                 sat.append(PASS if abs(r - 1) <= 0.3 + 2 * abs(r) * math.hypot(
                     n2[-1].err / n2[-1].value, ss2.err / ss2.value) else FAIL)
-                rows.append(f"{label}: N2(γ0 = {formatting.parameter(n2[-1].gamma0)})/N2_SS = {r:.2f}")
+                rows.append(f"{label}: N2{scaled}(γ0 = {formatting.parameter(n2[-1].gamma0)})/N2_SS = {r:.2f}")
             else:
                 sat.append(UNDECIDED)
             near = min(n1, key=lambda p: abs(math.log(p.gamma0 / g))) if n1 else None
@@ -230,7 +245,9 @@ def check_normal_stresses(data):
         "at the SS value; N1 slightly positive near γ0,m (more so with friction).",
         f"{PAPER} §3.1 (Figs. f:stress_diff_rs, f:stress_diff_os)",
         "; ".join(rows) or "no curve with a resolved γ0,m",
-        "Below γ0,m/2: |N2| ≤ 20% of |N2_SS| (+2σ); above 2γ0,m: N2 < 0 by 2σ; at γ0 ≥ 5: "
+        "OS's N2 is taken per the cycle's mean rate, π/2 times the stored value (stored over "
+        "η0 γ̇0, while |γ̇| averages 2γ̇0/π in OS: a Stokes response saturates at 2/π of SS as "
+        "stored). Below γ0,m/2: |N2| ≤ 20% of |N2_SS| (+2σ); above 2γ0,m: N2 < 0 by 2σ; at γ0 ≥ 5: "
         "N2/N2_SS within 30% (+2σ), the spread of the paper's curves at γ0 = 10; N1 at the γ0 "
         "nearest γ0,m positive by 2σ, and larger at the largest μc than at μc = 0 by 2σ. Verdicts: "
         "onset " + verdicts[0] + ", saturation " + verdicts[1] + ", N1 > 0 " + verdicts[2]
