@@ -14,10 +14,12 @@ target_compile_definitions(shearfarm PRIVATE
   SHEARFARM_DATA_FROM_BINARY="${SHEARFARM_DATA_FROM_BINARY}")
 
 install(TARGETS shearfarm RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-# The report generator as the source tree lays it out (reports/ next to schema/, which it reads).
+# The report generator as the source tree lays it out (reports/ next to schema/, which it reads);
+# reports/paper/ is the paper grid's committed report, an output, not part of the generator.
 install(DIRECTORY ${CMAKE_SOURCE_DIR}/reports/ DESTINATION ${SHEARFARM_INSTALL_DATADIR}/reports
   PATTERN __pycache__ EXCLUDE
-  PATTERN tests EXCLUDE)
+  PATTERN tests EXCLUDE
+  REGEX "/reports/paper$" EXCLUDE)
 install(DIRECTORY ${CMAKE_SOURCE_DIR}/schema/ DESTINATION ${SHEARFARM_INSTALL_DATADIR}/schema
   FILES_MATCHING PATTERN "*.sql")
 install(DIRECTORY ${CMAKE_SOURCE_DIR}/sweep/grids/ DESTINATION ${SHEARFARM_INSTALL_DATADIR}/grids

@@ -25,11 +25,21 @@ struct ValidateOptions {
   std::filesystem::path db;
   std::string grid = "quick";
   std::string out = "validation";
+  std::string notes;   // Markdown explanations of verdicts, one section per check (make_validation.py)
   int jobs = 0;
 };
 
 void validate_command(const ValidateOptions& o) {
   const std::vector<std::string> grids = validation_grids(o.grid);   // bad --grid: exit 2 first
+  std::vector<std::string> notes;
+  if (!o.notes.empty()) {
+    notes = {"--notes", o.notes};
+    // A bad notes file is refused before the grid runs, not after hours of it.
+    std::vector<std::string> check = notes;
+    check.push_back("--check-notes");
+    if (const int code = run_report_python(data_file("reports/make_validation.py"), check); code != 0)
+      throw CLI::RuntimeError(code);
+  }
   int failed = 0;
   for (const std::string& grid : grids) {
     SweepOptions s;
@@ -50,8 +60,9 @@ void validate_command(const ValidateOptions& o) {
     Database d(o.db);
     store_resistances(d, model_resistances({1.0, 1.4}));
   }
-  if (const int code = run_report_python(data_file("reports/make_validation.py"), {"--db", o.db.string(), "--grid", o.grid, "--out", o.out});
-      code != 0)
+  std::vector<std::string> args = {"--db", o.db.string(), "--grid", o.grid, "--out", o.out};
+  args.insert(args.end(), notes.begin(), notes.end());
+  if (const int code = run_report_python(data_file("reports/make_validation.py"), args); code != 0)
     throw CLI::RuntimeError(code);
   if (failed > 0) {
     std::cerr << "shearfarm: " << failed << " runs failed (their checks are UNDECIDED); see `shearfarm status --db "
@@ -72,6 +83,8 @@ void register_validate(CLI::App& app) {
                   "quick: small N and strains, minutes (CI); full: the paper grid plus the scenes the checks need")
       ->capture_default_str();
   cmd->add_option("--out", o->out, "Output directory of validation.md and its figures")->capture_default_str();
+  cmd->add_option("--notes", o->notes,
+                  "Markdown explanations of verdicts (a section '## <check>' each), printed under those checks");
   cmd->add_option("--jobs,-j", o->jobs, "Runs at once, one per thread (default: all cores)")->check(CLI::NonNegativeNumber);
   cmd->footer(
       "Rerunning the same command skips finished runs and resumes interrupted ones. The full grid in pieces:\n"

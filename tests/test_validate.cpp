@@ -86,6 +86,27 @@ TEST_CASE("validate refuses a grid other than quick and full", "[validate]") {
   CHECK(!fs::exists(dir / "bad.sqlite"));
 }
 
+TEST_CASE("validate refuses a notes file that names no check, before it runs the grid", "[validate][notes]") {
+  const fs::path dir = scratch("shearfarm-validate") / "notes";
+  fs::create_directories(dir);
+  const fs::path notes = dir / "notes.md";
+  {
+    std::ofstream f(notes);
+    f << "# explanations\n\n## os-minimum\nA model difference.\n\n## os-minimun\nA typo.\n";
+  }
+  const Outcome o = run(dir, {"validate", "--db", (dir / "notes.sqlite").string(), "--notes", notes.string()},
+                        "bad-notes", std::chrono::seconds(60));
+  INFO(o.out << o.err);
+  CHECK(o.code == 2);
+  CHECK(o.err.find("line 6: 'os-minimun' is not a check") != std::string::npos);
+  CHECK(!fs::exists(dir / "notes.sqlite"));
+  const Outcome missing = run(dir, {"validate", "--db", (dir / "notes.sqlite").string(), "--notes",
+                                    (dir / "absent.md").string()}, "absent-notes", std::chrono::seconds(60));
+  CHECK(missing.code == 2);
+  CHECK(missing.err.find("absent.md: cannot read it") != std::string::npos);
+  CHECK(!fs::exists(dir / "notes.sqlite"));
+}
+
 namespace {
 
 void exec_sql(const fs::path& db, const char* sql) {

@@ -6,6 +6,7 @@
 tests/test_validate.cpp runs the validation through the `shearfarm` binary as well.
 """
 import pathlib
+import re
 import sqlite3
 import subprocess
 import sys
@@ -20,16 +21,18 @@ sys.path.insert(0, str(HERE))
 sys.path.insert(0, str(REPORTS))
 import synthetic_sweep  # noqa: E402
 from shearfarm_report.validation.common import coarse_error  # noqa: E402
+from shearfarm_report.validation.document import CHECK_KEYS  # noqa: E402
+from shearfarm_report.validation.notes import NotesError, read_notes  # noqa: E402
 from shearfarm_report.points import Point  # noqa: E402
 from shearfarm_report.validation.rheology_checks import approach_verdict, log_gap, per_mean_rate  # noqa: E402
 
 OS_CURVE = "protocol = 'os' AND phi = 0.4 AND mu = 0.0"
 
 
-def validation_of(db, out):
+def validation_of(db, out, *extra):
     """validation.md of `db` read as the full grid (its one sweep renamed 'paper')."""
     result = subprocess.run([PYTHON, str(REPORTS / "make_validation.py"), "--db", str(db), "--grid", "full",
-                             "--out", str(out)], capture_output=True, text=True)
+                             "--out", str(out), *extra], capture_output=True, text=True)
     if result.returncode != 0:
         raise AssertionError(result.stdout + result.stderr)
     return (out / "validation.md").read_text()
@@ -102,6 +105,59 @@ class MeanRateCase(unittest.TestCase):
             # The synthetic OS N2 is stored at 2/pi of SS, as the engine stores a Stokes response.
             self.assertNotIn("saturation FAIL", section)
             self.assertIn("OS φ 0.55 μc 0.0: N2 per mean rate(γ0 = 5.0)/N2_SS = 1.01", section)
+
+
+def paper_shaped_synthetic(tmp):
+    """The synthetic sweep read as the paper grid."""
+    db = pathlib.Path(tmp) / "synthetic.sqlite"
+    synthetic_sweep.fill(db)
+    con = sqlite3.connect(db)
+    con.execute("UPDATE sweeps SET grid_name = 'paper'")
+    con.execute("INSERT INTO sweep_runs SELECT 1, run_key FROM runs")
+    con.commit()
+    con.close()
+    return db
+
+
+class NotesCase(unittest.TestCase):
+    def write(self, tmp, text):
+        path = pathlib.Path(tmp) / "notes.md"
+        path.write_text(text, encoding="utf-8")
+        return path
+
+    def test_sections_by_check(self):
+        with tempfile.TemporaryDirectory() as tmp:
+            path = self.write(tmp, "# Why\n\nignored preamble\n\n## ss-viscosity\nFirst line.\n\nSecond "
+                                   "paragraph.\n\n## dilute\nImposed.\n")
+            self.assertEqual(read_notes(path, CHECK_KEYS),
+                             {"ss-viscosity": "First line.\n\nSecond paragraph.", "dilute": "Imposed."})
+
+    def test_bad_files_name_the_problem(self):
+        with tempfile.TemporaryDirectory() as tmp:
+            cases = {"## os-minimun\ntext\n": "line 1: 'os-minimun' is not a check",
+                     "## dilute\n\n## rrs\nx\n": "section 'dilute' is empty",
+                     "## rrs\nx\n## rrs\ny\n": "line 3: a second section 'rrs'"}
+            for text, message in cases.items():
+                with self.assertRaises(NotesError) as e:
+                    read_notes(self.write(tmp, text), CHECK_KEYS)
+                self.assertIn(message, str(e.exception))
+            with self.assertRaises(NotesError) as e:
+                read_notes(pathlib.Path(tmp) / "absent.md", CHECK_KEYS)
+            self.assertIn("cannot read it", str(e.exception))
+
+    def test_explanations_printed_and_unexplained_fails_listed(self):
+        with tempfile.TemporaryDirectory() as tmp:
+            db = paper_shaped_synthetic(tmp)
+            plain = validation_of(db, pathlib.Path(tmp) / "plain")
+            fails = re.findall(r"^### ([a-z0-9-]+): \*\*FAIL\*\*", plain, re.M)
+            self.assertGreaterEqual(len(fails), 2)
+            notes = self.write(tmp, f"## {fails[0]}\nA model difference:\n\nsee the sources.\n")
+            md = validation_of(db, pathlib.Path(tmp) / "noted", "--notes", str(notes))
+            section = md[md.index(f"### {fails[0]}"):]
+            section = section[:section.index("\n### ", 1)]
+            self.assertIn("- **Explanation:** A model difference:\n\n  see the sources.", section)
+            self.assertIn(f"| **FAIL** (explained) |", md)
+            self.assertIn("Without an explanation: " + ", ".join(fails[1:]) + ".", md)
 
 
 class UnknownErrorCase(unittest.TestCase):

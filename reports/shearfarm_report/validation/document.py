@@ -4,6 +4,7 @@ from .. import formatting
 from . import dynamics_checks as dyn, literature_checks as lit, rheology_checks as rheo
 from .common import FAIL, PASS, UNDECIDED, Data, gm_estimates, load, m
 from .figures import figures
+from .notes import explanation_lines
 from .sources import GRIDS, SOURCES
 
 
@@ -21,6 +22,7 @@ def gm_table(data):
 
 
 # In validation.md's order: the paper's claims (§3.1, then §3.2-3.4), then the literature's.
+# Their keys, for --notes, are CHECK_KEYS.
 CHECKS = (rheo.check_os_minimum, rheo.check_rs_vs_os, rheo.check_gm_trends, rheo.check_large_amplitude,
           rheo.check_normal_stresses, dyn.check_os_absorbing, dyn.check_os_transition,
           dyn.check_rs_contacts, dyn.check_rs_diffusive, dyn.check_rrs, dyn.check_pair_distribution,
@@ -28,10 +30,18 @@ CHECKS = (rheo.check_os_minimum, rheo.check_rs_vs_os, rheo.check_gm_trends, rheo
           lit.check_dilute)
 
 
-def build(con, db_path, grid, out):
+CHECK_KEYS = ("os-minimum", "rs-minimum", "gm-trends", "large-amplitude", "normal-stresses",
+              "os-absorbing", "os-transition", "rs-contacts", "rs-diffusive", "rrs",
+              "pair-distribution", "ss-viscosity", "ss-normal-stresses", "resistances", "dilute")
+
+
+def build(con, db_path, grid, out, notes=None):
+    """validation.md in `out`; `notes`: {check key: explanation} printed under those checks."""
+    notes = notes or {}
     rows, gofr, res = load(con, grid)
     data = Data(rows, gofr, res)
     checks = [c(data) for c in CHECKS]
+    assert tuple(c.key for c in checks) == CHECK_KEYS
     made = figures(data, out)
     total = len(rows)
     done = sum(r["status"] == "done" for r in rows)
@@ -61,11 +71,15 @@ def build(con, db_path, grid, out):
                   "the checks that need converged curves over γ0 (the paper's 300-600 strain units at "
                   "N = 500) are UNDECIDED with what would decide them (`--grid full`).", ""]
     counts = {v: sum(c.verdict == v for c in checks) for v in (PASS, FAIL, UNDECIDED)}
-    lines += ["## Summary", "", f"{counts[PASS]} PASS, {counts[FAIL]} FAIL, {counts[UNDECIDED]} UNDECIDED.", "",
+    unexplained = [c.key for c in checks if c.verdict == FAIL and c.key not in notes]
+    lines += ["## Summary", "", f"{counts[PASS]} PASS, {counts[FAIL]} FAIL, {counts[UNDECIDED]} UNDECIDED."
+              + (f" Without an explanation: {', '.join(unexplained)}." if unexplained and notes else "")
+              + (" Every FAIL is explained under its check." if counts[FAIL] and not unexplained else ""), "",
               "| check | group | claim | verdict |", "|---|---|---|---|"]
     for c in checks:
         lines.append(f"| [{c.key}](#{c.key}) | {c.group} | {formatting.markdown_escape(c.claim[:90])}"
-                     f"{'…' if len(c.claim) > 90 else ''} | **{c.verdict}** |")
+                     f"{'…' if len(c.claim) > 90 else ''} | **{c.verdict}**"
+                     f"{' (explained)' if c.key in notes else ''} |")
     lines.append("")
     for group, title in (("paper", "Checks from the paper"), ("literature", "Checks against published results")):
         lines += [f"## {title}", ""]
@@ -77,6 +91,8 @@ def build(con, db_path, grid, out):
             lines += [f"- **Tolerance:** {c.tolerance}"]
             if c.verdict == UNDECIDED and c.decide:
                 lines.append(f"- **What would decide it:** {c.decide}")
+            if c.key in notes:
+                lines += explanation_lines(notes[c.key])
             if c.figure in made:
                 lines += ["", f"![{c.figure}]({made[c.figure].name})"]
             lines.append("")
