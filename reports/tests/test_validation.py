@@ -44,6 +44,18 @@ def os_minimum_line(md):
     return next(line for line in section.splitlines() if "μc = 0.0: γ0,m" in line)
 
 
+def paper_shaped_synthetic(tmp):
+    """The synthetic sweep read as the paper grid."""
+    db = pathlib.Path(tmp) / "synthetic.sqlite"
+    synthetic_sweep.fill(db)
+    con = sqlite3.connect(db)
+    con.execute("UPDATE sweeps SET grid_name = 'paper'")
+    con.execute("INSERT INTO sweep_runs SELECT 1, run_key FROM runs")
+    con.commit()
+    con.close()
+    return db
+
+
 class CoarseErrorCase(unittest.TestCase):
     def test_half_range_of_quarter_means(self):
         # Quarters of 10 values with means 1, 2, 3, 5: half the range is 2.
@@ -93,30 +105,12 @@ class MeanRateCase(unittest.TestCase):
 
     def test_synthetic_os_saturates_at_the_steady_value(self):
         with tempfile.TemporaryDirectory() as tmp:
-            db = pathlib.Path(tmp) / "synthetic.sqlite"
-            synthetic_sweep.fill(db)
-            con = sqlite3.connect(db)
-            con.execute("UPDATE sweeps SET grid_name = 'paper'")
-            con.execute("INSERT INTO sweep_runs SELECT 1, run_key FROM runs")
-            con.commit()
-            con.close()
+            db = paper_shaped_synthetic(tmp)
             md = validation_of(db, pathlib.Path(tmp) / "v")
             section = md[md.index("### normal-stresses"):md.index("### os-absorbing")]
             # The synthetic OS N2 is stored at 2/pi of SS, as the engine stores a Stokes response.
             self.assertNotIn("saturation FAIL", section)
             self.assertIn("OS φ 0.55 μc 0.0: N2 per mean rate(γ0 = 5.0)/N2_SS = 1.01", section)
-
-
-def paper_shaped_synthetic(tmp):
-    """The synthetic sweep read as the paper grid."""
-    db = pathlib.Path(tmp) / "synthetic.sqlite"
-    synthetic_sweep.fill(db)
-    con = sqlite3.connect(db)
-    con.execute("UPDATE sweeps SET grid_name = 'paper'")
-    con.execute("INSERT INTO sweep_runs SELECT 1, run_key FROM runs")
-    con.commit()
-    con.close()
-    return db
 
 
 class NotesCase(unittest.TestCase):
@@ -163,12 +157,8 @@ class NotesCase(unittest.TestCase):
 class UnknownErrorCase(unittest.TestCase):
     def test_unknown_errors_get_coarse_ones_in_the_validation_only(self):
         with tempfile.TemporaryDirectory() as tmp:
-            db = pathlib.Path(tmp) / "synthetic.sqlite"
-            synthetic_sweep.fill(db)
+            db = paper_shaped_synthetic(tmp)
             con = sqlite3.connect(db)
-            con.execute("UPDATE sweeps SET grid_name = 'paper'")
-            con.execute("INSERT INTO sweep_runs SELECT 1, run_key FROM runs")
-            con.commit()
             known = os_minimum_line(validation_of(db, pathlib.Path(tmp) / "known"))
             self.assertNotIn("bin widths", known)
             # The stored errors of one OS curve unknown, as the engine stores them below 8 batches.
