@@ -44,6 +44,15 @@ def os_minimum_line(md):
     return next(line for line in section.splitlines() if "μc = 0.0: γ0,m" in line)
 
 
+def measured_value(text):
+    """The value of a measured text: "-0.0029 ± 0.0005", "(7 ± 12)e-04", either "(coarse)"."""
+    text = text.replace(" (coarse)", "")
+    scaled = re.fullmatch(r"\((\S+) ± \S+\)e([-+]\d+)", text)
+    if scaled:
+        return float(scaled.group(1)) * 10 ** int(scaled.group(2))
+    return float(text.split(" ±")[0])
+
+
 def paper_shaped_synthetic(tmp):
     """The synthetic sweep read as the paper grid."""
     db = pathlib.Path(tmp) / "synthetic.sqlite"
@@ -111,6 +120,19 @@ class MeanRateCase(unittest.TestCase):
             # The synthetic OS N2 is stored at 2/pi of SS, as the engine stores a Stokes response.
             self.assertNotIn("saturation FAIL", section)
             self.assertIn("OS φ 0.55 μc 0.0: N2 per mean rate(γ0 = 5.0)/N2_SS = 1.01", section)
+
+    def test_n1_near_the_minimum_shows_its_contact_part(self):
+        # The paper explains N1 > 0 near gamma_0,m by collisions: the contact part is shown beside it.
+        with tempfile.TemporaryDirectory() as tmp:
+            db = paper_shaped_synthetic(tmp)
+            md = validation_of(db, pathlib.Path(tmp) / "v")
+            section = md[md.index("### normal-stresses"):md.index("### os-absorbing")]
+            lines = [line for line in section.splitlines() if "(nearest γ0,m)" in line]
+            self.assertTrue(lines)
+            for line in lines:
+                total, contact = re.search(r"\(nearest γ0,m\) (.+) \(contact part (.+)\)$", line).groups()
+                # The synthetic contact part is 0.8 of the total (synthetic_sweep.py).
+                self.assertAlmostEqual(measured_value(contact) / measured_value(total), 0.8, delta=0.01, msg=line)
 
 
 class NotesCase(unittest.TestCase):

@@ -57,7 +57,7 @@ def load(con, grid):
 
 
 # The per-cycle series (cycles table) of each quantity that has one, by results column.
-CYCLE_SERIES = ("eta_star", "eta_star_contact", "N1", "N2", "Z")
+CYCLE_SERIES = ("eta_star", "eta_star_contact", "N1", "N1_contact", "N2", "Z")
 # Fewer measured cycles than the engine's min_run_cycles: not even a coarse error.
 MIN_RUN_CYCLES = 20
 QUARTERS = 4
@@ -101,6 +101,7 @@ class Data:
         self.eta = collect(rows, "eta_star", "eta_star_err")
         self.eta_c = collect(rows, "eta_star_contact", "eta_star_contact_err")
         self.n1 = collect(rows, "N1", "N1_err")
+        self.n1_c = collect(rows, "N1_contact", "N1_contact_err")
         self.n2 = collect(rows, "N2", "N2_err")
         self.z = collect(rows, "Z", "Z_err")
         self.d = collect(rows, "D_eff", "D_eff_err")

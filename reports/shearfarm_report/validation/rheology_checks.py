@@ -225,7 +225,10 @@ def check_normal_stresses(data):
             near = min(n1, key=lambda p: abs(math.log(p.gamma0 / g))) if n1 else None
             if near is not None and near.err is not None:
                 n1pos[(series, phi, mu)] = near
-                rows.append(f"{label}: N1 at γ0 = {formatting.parameter(near.gamma0)} (nearest γ0,m) {m(near)}")
+                # The paper ascribes N1 > 0 there to collisions: the contact part shows them.
+                contact = next((p for p in data.curve(data.n1_c, series, phi, mu) if p.gamma0 == near.gamma0), None)
+                rows.append(f"{label}: N1 at γ0 = {formatting.parameter(near.gamma0)} (nearest γ0,m) {m(near)} "
+                            f"(contact part {m(contact)})")
     v_n1 = [PASS if p.value > 2 * p.err else FAIL if p.value < -2 * p.err else UNDECIDED
             for p in n1pos.values()]
     # "More so with friction": N1 near gamma_0,m at the largest mu against mu = 0.
