@@ -135,6 +135,18 @@ class MeanRateCase(unittest.TestCase):
                 self.assertAlmostEqual(measured_value(contact) / measured_value(total), 0.8, delta=0.01, msg=line)
 
 
+    def test_largest_n1_one_grid_step_from_the_minimum_is_shown(self):
+        # Synthetic OS phi 0.40 mu 0: gamma_0,m 0.81, N1 -0.040 at 1.0 (nearest) and +0.042 at 0.5.
+        with tempfile.TemporaryDirectory() as tmp:
+            db = paper_shaped_synthetic(tmp)
+            md = validation_of(db, pathlib.Path(tmp) / "v")
+            section = md[md.index("### normal-stresses"):md.index("### os-absorbing")]
+            line = next(line for line in section.splitlines()
+                        if line.startswith("  - OS φ 0.40 μc 0.0: largest N1 within a factor 2 of γ0,m"))
+            self.assertIn("at γ0 = 0.5 (not a verdict)", line)
+            self.assertGreater(measured_value(line.split("γ0,m ")[1].split(" at γ0")[0]), 0)
+
+
 class NotesCase(unittest.TestCase):
     def write(self, tmp, text):
         path = pathlib.Path(tmp) / "notes.md"

@@ -229,6 +229,12 @@ def check_normal_stresses(data):
                 contact = next((p for p in data.curve(data.n1_c, series, phi, mu) if p.gamma0 == near.gamma0), None)
                 rows.append(f"{label}: N1 at γ0 = {formatting.parameter(near.gamma0)} (nearest γ0,m) {m(near)} "
                             f"(contact part {m(contact)})")
+                # The grid steps by 1.62 in γ0: "near γ0,m" may also read as one step either side.
+                window = [p for p in n1 if p.err is not None and abs(math.log(p.gamma0 / g)) <= math.log(2)]
+                top = max(window, key=lambda p: p.value) if window else None
+                if top is not None and top.gamma0 != near.gamma0:
+                    rows.append(f"{label}: largest N1 within a factor 2 of γ0,m {m(top)} at γ0 = "
+                                f"{formatting.parameter(top.gamma0)} (not a verdict)")
     v_n1 = [PASS if p.value > 2 * p.err else FAIL if p.value < -2 * p.err else UNDECIDED
             for p in n1pos.values()]
     # "More so with friction": N1 near gamma_0,m at the largest mu against mu = 0.
