@@ -147,6 +147,36 @@ class MeanRateCase(unittest.TestCase):
             self.assertGreater(measured_value(line.split("γ0,m ")[1].split(" at γ0")[0]), 0)
 
 
+class DecideCase(unittest.TestCase):
+    def test_overlapping_resolved_minima_ask_for_narrower_intervals(self):
+        # Synthetic phi 0.55: OS and RS minima both resolved, their gamma_0,m intervals overlap.
+        with tempfile.TemporaryDirectory() as tmp:
+            db = paper_shaped_synthetic(tmp)
+            md = validation_of(db, pathlib.Path(tmp) / "v")
+            section = md[md.index("### rs-minimum"):md.index("### gm-trends")]
+            self.assertIn("**UNDECIDED**", section)
+            decide = next(line for line in section.splitlines() if line.startswith("- **What would decide it:**"))
+            self.assertIn("φ = 0.55, μc = 0.0", decide)
+            self.assertIn("narrow", decide)
+            self.assertNotIn("bracketed minima", decide)
+
+
+    def test_overlapping_gm_trend_intervals_ask_for_narrower_intervals(self):
+        # Three times the synthetic eta* errors: every minimum still resolved, the gap at mu 0.5
+        # (0.71 -> 0.02) no longer apart from its interval.
+        with tempfile.TemporaryDirectory() as tmp:
+            db = paper_shaped_synthetic(tmp)
+            con = sqlite3.connect(db)
+            con.execute("UPDATE results SET eta_star_err = 3 * eta_star_err")
+            con.commit()
+            con.close()
+            md = validation_of(db, pathlib.Path(tmp) / "v")
+            section = md[md.index("### gm-trends"):md.index("### large-amplitude")]
+            self.assertIn("### gm-trends: **UNDECIDED**", section)
+            decide = next(line for line in section.splitlines() if line.startswith("- **What would decide it:**"))
+            self.assertIn("the OS-RS gap at μc = 0.5", decide)
+            self.assertNotIn("resolved γ0,m at φ", decide)
+
 class NotesCase(unittest.TestCase):
     def write(self, tmp, text):
         path = pathlib.Path(tmp) / "notes.md"

@@ -55,21 +55,39 @@ def check_os_minimum(data):
         "viscosity")
 
 
+def narrower_intervals(where, close=()):
+    """What decides comparisons of resolved minima: gamma_0,m intervals that overlap at `where`,
+    lowest eta* within 2 sigma at `close`."""
+    parts = []
+    if where:
+        parts.append("narrower γ0,m intervals where they overlap (" + "; ".join(where) + "): runs at "
+                     "γ0 between the grid's steps (ratio 1.62) around both minima, or more seeds per point")
+    if close:
+        parts.append("smaller η* errors where the lowest η* are within 2σ (" + "; ".join(close)
+                     + "): longer runs or more seeds")
+    return "; ".join(parts) + "."
+
+
 def check_rs_vs_os(data):
     eo, er = gm_estimates(data, "os"), gm_estimates(data, "rs")
-    rows, verdicts = [], []
+    rows, verdicts, unresolved, overlap, close = [], [], False, [], []
     for key in sorted(set(eo) & set(er)):
         o, r = eo[key], er[key]
         phi, mu = key
+        where = f"φ = {formatting.phi(phi)}, μc = {formatting.parameter(mu)}"
         if not (resolved(o) and resolved(r)):
-            rows.append(f"φ = {formatting.phi(phi)}, μc = {formatting.parameter(mu)}: OS {gm_text(o)}, "
-                        f"RS {gm_text(r)}")
+            rows.append(f"{where}: OS {gm_text(o)}, RS {gm_text(r)}")
             verdicts.append(UNDECIDED)
+            unresolved = True
             continue
         smaller = PASS if r["high"] < o["low"] else FAIL if r["low"] > o["high"] else UNDECIDED
+        if smaller == UNDECIDED:
+            overlap.append(where)
         s = sigma_above(r["at"], o["at"])
         higher = UNDECIDED if s is None else PASS if s > 2 else FAIL if s < -2 else UNDECIDED
-        rows.append(f"φ = {formatting.phi(phi)}, μc = {formatting.parameter(mu)}: γ0,m OS {gm_text(o)}, "
+        if higher == UNDECIDED:
+            close.append(where)
+        rows.append(f"{where}: γ0,m OS {gm_text(o)}, "
                     f"RS {gm_text(r)} ({smaller}); η*min OS {m(o['at'])}, RS {m(r['at'])} ({higher})")
         verdicts += [smaller, higher]
     return Check(
@@ -80,6 +98,7 @@ def check_rs_vs_os(data):
         "RS's 68% interval of γ0,m entirely below OS's; RS's lowest η* above OS's by more than "
         "2σ. Overlapping intervals are UNDECIDED.",
         combine(verdicts),
+        narrower_intervals(overlap, close) if (overlap or close) and not unresolved else
         "bracketed minima with η* errors in OS and RS at the same (φ, μc) (paper grid).",
         "viscosity")
 
@@ -99,15 +118,20 @@ def approach_verdict(first, last):
 
 
 def check_gm_trends(data):
-    rows, dec, approach = [], [], []
+    rows, dec, approach, overlap = [], [], [], []
+    unresolved = False
     for series in ("os", "rs"):
         e = gm_estimates(data, series)
+        unresolved |= not e or not all(resolved(est) for est in e.values())
         for mu in sorted({mu for _, mu in e}):
             ok = [(phi, e[(phi, mu)]) for phi in sorted(p for p, q in e if q == mu)
                   if resolved(e[(phi, mu)])]
             for (p1, a), (p2, b) in zip(ok, ok[1:]):
                 v = PASS if b["high"] < a["low"] else FAIL if b["low"] > a["high"] else UNDECIDED
                 dec.append(v)
+                if v == UNDECIDED:
+                    overlap.append(f"{series.upper()} μc = {formatting.parameter(mu)}, φ {formatting.phi(p1)} "
+                                   f"and {formatting.phi(p2)}")
                 rows.append(f"{series.upper()} μc = {formatting.parameter(mu)}: γ0,m {a['gamma_0m']:.3g} "
                             f"(φ {formatting.phi(p1)}) → {b['gamma_0m']:.3g} (φ {formatting.phi(p2)}): {v}")
     eo, er = gm_estimates(data, "os"), gm_estimates(data, "rs")
@@ -118,6 +142,8 @@ def check_gm_trends(data):
         if len(gaps) >= 2:
             v = approach_verdict(gaps[0][1], gaps[-1][1])
             approach.append(v)
+            if v == UNDECIDED:
+                overlap.append(f"the OS-RS gap at μc = {formatting.parameter(mu)}")
             rows.append(f"μc = {formatting.parameter(mu)}: |ln(γ0,m OS/RS)| "
                         + " → ".join(f"{g:.2f} ± {sg:.2f} (φ {formatting.phi(p)})" for p, (g, sg) in gaps)
                         + f": {v}")
@@ -131,7 +157,8 @@ def check_gm_trends(data):
         "Approach: |ln(γ0,m^OS/γ0,m^RS)| smaller at the largest φ than at the smallest, their "
         "68% intervals (from the two γ0,m intervals) apart; overlapping intervals are UNDECIDED.",
         verdict,
-        "resolved γ0,m at φ = 0.40, 0.50, 0.55 for OS and RS (paper grid)." if verdict == UNDECIDED else "",
+        "" if verdict != UNDECIDED else narrower_intervals(overlap) if overlap and not unresolved else
+        "resolved γ0,m at φ = 0.40, 0.50, 0.55 for OS and RS (paper grid).",
         "viscosity")
 
 
