@@ -177,6 +177,28 @@ class DecideCase(unittest.TestCase):
             self.assertIn("the OS-RS gap at μc = 0.5", decide)
             self.assertNotIn("resolved γ0,m at φ", decide)
 
+class NormalStressFigureCase(unittest.TestCase):
+    def test_os_n2_drawn_per_mean_rate_and_n1_with_its_contact_part(self):
+        from shearfarm_report.validation.common import Data, load
+        from shearfarm_report.validation.figures import panel_series
+        with tempfile.TemporaryDirectory() as tmp:
+            db = paper_shaped_synthetic(tmp)
+            con = sqlite3.connect(db)
+            con.row_factory = sqlite3.Row
+            data = Data(*load(con, "full"))
+            stored = {p.gamma0: p.value for p in data.curve(data.n2, "os", 0.4, 0.0)}
+            label, drawn = panel_series(data.n2, "os", 0.4, 0.0, per_rate=True)
+            self.assertIn("×π/2", label)
+            for p in drawn:
+                self.assertAlmostEqual(p.value, stored[p.gamma0] * 3.141592653589793 / 2)
+            label, drawn = panel_series(data.n2, "rs", 0.4, 0.0, per_rate=True)
+            self.assertEqual(label, "RS")
+            md = validation_of(db, pathlib.Path(tmp) / "v")
+            section = md[md.index("### normal-stresses"):md.index("### os-absorbing")]
+            self.assertIn("![normal_stresses](normal_stresses.png)", section)
+            self.assertIn("![normal_stresses_n1](normal_stresses_n1.png)", section)
+            self.assertTrue((pathlib.Path(tmp) / "v" / "normal_stresses_n1.png").stat().st_size > 0)
+
 class NotesCase(unittest.TestCase):
     def write(self, tmp, text):
         path = pathlib.Path(tmp) / "notes.md"

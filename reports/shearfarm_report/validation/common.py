@@ -1,5 +1,6 @@
 """What every validation check shares: the runs of the validation's grids (every seed of a point
 averaged, as in points.py), the Check record and its verdicts, and the gamma_0,m estimates."""
+import dataclasses
 import math
 from dataclasses import dataclass, field
 
@@ -23,7 +24,7 @@ class Check:
     tolerance: str
     verdict: str
     decide: str = ""      # what would decide an UNDECIDED check
-    figure: str = ""
+    figure: object = ""   # a figure's name, or a tuple of names
     rows: list = field(default_factory=list)   # detail lines
 
 
@@ -120,6 +121,19 @@ class Data:
 
     def curves(self, series):
         return {(phi, mu): c for (s, phi, mu), c in by_curve(self.eta).items() if s == series}
+
+
+# OS's N1 and N2 are cycle means over eta0 gdot0 (the rate amplitude, engine/rheology.cpp),
+# while |gdot| averages 2 gdot0 / pi over an OS cycle: a rate-independent (Stokes) response then
+# gives 2/pi of the SS value. Against SS, OS's are compared times pi/2, per the mean rate.
+# RS and RRS keep |gdot| = gdot0.
+MEAN_RATE_FACTOR = {"os": math.pi / 2}
+
+
+def per_mean_rate(p, series):
+    """The point scaled by the cycle's mean |gdot| instead of its amplitude (MEAN_RATE_FACTOR)."""
+    f = MEAN_RATE_FACTOR.get(series, 1.0)
+    return p if f == 1.0 else dataclasses.replace(p, value=p.value * f, err=None if p.err is None else p.err * f)
 
 
 def m(p):

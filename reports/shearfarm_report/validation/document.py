@@ -93,8 +93,10 @@ def build(con, db_path, grid, out, notes=None):
                 lines.append(f"- **What would decide it:** {c.decide}")
             if c.key in notes:
                 lines += explanation_lines(notes[c.key])
-            if c.figure in made:
-                lines += ["", f"![{c.figure}]({made[c.figure].name})"]
+            names = (c.figure,) if isinstance(c.figure, str) else c.figure
+            shown = [n for n in names if n in made]
+            if shown:
+                lines += [""] + [f"![{n}]({made[n].name})" for n in shown]
             lines.append("")
     lines += ["## Minimum-viscosity amplitude γ0,m per protocol, φ and μc", ""] + gm_table(data) + [""]
     lines += ["## Sources", ""] + [f"- **{k}**: {v}" for k, v in SOURCES] + [""]

@@ -6,6 +6,7 @@ import numpy as np
 
 from .. import formatting, pine
 from ..figures import style
+from .common import MEAN_RATE_FACTOR, Data, per_mean_rate
 from .sources import (BATCHELOR_SHEAR, BATCHELOR_STRAIN, JO_CONSTANT_EQUAL, N1_OVER_TAU,
                       N2_OVER_TAU, jo_singular, law_values)
 
@@ -27,7 +28,12 @@ def figures(data, out):
         "viscosity": _panels(data, out, keys, data.eta, r"$\eta_r^*$", "viscosity",
                              "Complex viscosity against γ0 (paper Fig. f:comp_viscosities_OS_RS)"),
         "normal_stresses": _panels(data, out, keys, data.n2, r"$N_2/(\eta_0\dot\gamma)$", "normal_stresses",
-                                   "N2 against γ0, SS dotted (paper Figs. f:stress_diff_*)"),
+                                   "N2 against γ0, OS per mean rate (×π/2), SS dotted "
+                                   "(paper Figs. f:stress_diff_*)", per_rate=True),
+        "normal_stresses_n1": _panels(data, out, keys, data.n1, r"$N_1/(\eta_0\dot\gamma_0)$",
+                                      "normal_stresses_n1", "N1 against γ0, contact part dashed, zero "
+                                      "dotted (paper Figs. f:stress_diff_*)", steady=False,
+                                      parts=data.n1_c, zero=True),
         "dynamics": _panels(data, out, keys, data.d, r"$D_\mathrm{eff}$", "dynamics",
                             "D_eff against γ0 with Pine et al.'s γ0c (paper Fig. f:deff_amp)",
                             logy=True, steady=False, ref=_pine_band),
@@ -40,10 +46,20 @@ def figures(data, out):
     return {name: path for name, path in drawn.items() if path is not None}
 
 
-def _panels(data, out, keys, points, ylabel, name, title, logy=False, steady=True, ref=None):
+def panel_series(points, s, phi, mu, per_rate=False):
+    """(legend label, points) of one protocol's curve in a panel; with `per_rate`, OS scaled per
+    its cycle's mean rate (MEAN_RATE_FACTOR), as the checks compare it with SS."""
+    c = [p for p in Data.curve(points, s, phi, mu) if p.has_value]
+    if per_rate and s in MEAN_RATE_FACTOR:
+        return f"{s.upper()} ×π/2", [per_mean_rate(p, s) for p in c]
+    return s.upper(), c
+
+
+def _panels(data, out, keys, points, ylabel, name, title, logy=False, steady=True, ref=None,
+            per_rate=False, parts=None, zero=False):
     """A grid of panels, a row per phi and a column per mu (the paper's layout), each with OS, RS
-    and RRS against gamma0, SS dotted if `steady`, and `ref(ax, phi)` drawn over it. None without
-    a curve."""
+    and RRS against gamma0 (`per_rate`: see panel_series), their contact `parts` dashed, SS dotted
+    if `steady`, zero dotted if `zero`, and `ref(ax, phi)` drawn over it. None without a curve."""
     if not keys:
         return None
     phis = sorted({phi for phi, _ in keys})
@@ -57,9 +73,15 @@ def _panels(data, out, keys, points, ylabel, name, title, logy=False, steady=Tru
                 ax.set_visible(False)
                 continue
             for s in ("os", "rs", "rrs"):
-                c = data.curve(points, s, phi, mu)
+                label, c = panel_series(points, s, phi, mu, per_rate)
                 _errorbar(ax, c, marker=style.PROTOCOL_MARKERS[s], color=style.PROTOCOL_COLOURS[s],
-                          label=s.upper())
+                          label=label)
+                if parts is not None:
+                    _, cp = panel_series(parts, s, phi, mu, per_rate)
+                    _errorbar(ax, cp, color=style.PROTOCOL_COLOURS[s], linestyle="--", linewidth=0.8,
+                              label=f"{label} contact" if cp else None)
+            if zero:
+                ax.axhline(0.0, color="0.6", linestyle=":", linewidth=0.8)
             sp = data.steady(points, phi, mu) if steady else None
             if sp is not None:
                 ax.axhline(sp.value, color=style.PROTOCOL_COLOURS["ss"], linestyle=":", label="SS")

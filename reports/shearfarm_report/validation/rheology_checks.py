@@ -1,11 +1,10 @@
 """Checks of the paper's rheology claims (§3.1): the viscosity minimum gamma_0,m, its trends with
 phi and protocol, the large-amplitude limit and the normal stress differences."""
-import dataclasses
 import math
 
 from .. import formatting
-from .common import (FAIL, PASS, UNDECIDED, Check, combine, gm_estimates, gm_text, known, m,
-                     resolved, sigma_above)
+from .common import (FAIL, MEAN_RATE_FACTOR, PASS, UNDECIDED, Check, combine, gm_estimates, gm_text,
+                     known, m, per_mean_rate, resolved, sigma_above)
 from .sources import PAPER
 
 
@@ -198,19 +197,6 @@ def check_large_amplitude(data):
         "viscosity")
 
 
-# OS's N1 and N2 are cycle means over eta0 gdot0 (the rate amplitude, engine/rheology.cpp),
-# while |gdot| averages 2 gdot0 / pi over an OS cycle: a rate-independent (Stokes) response then
-# gives 2/pi of the SS value. Against SS, OS's are compared times pi/2, per the mean rate.
-# RS and RRS keep |gdot| = gdot0.
-MEAN_RATE_FACTOR = {"os": math.pi / 2}
-
-
-def per_mean_rate(p, series):
-    """The point scaled by the cycle's mean |gdot| instead of its amplitude (MEAN_RATE_FACTOR)."""
-    f = MEAN_RATE_FACTOR.get(series, 1.0)
-    return p if f == 1.0 else dataclasses.replace(p, value=p.value * f, err=None if p.err is None else p.err * f)
-
-
 def check_normal_stresses(data):
     rows, onset, sat, n1pos = [], [], [], {}
     for series in ("os", "rs"):
@@ -291,4 +277,4 @@ def check_normal_stresses(data):
         combine(verdicts),
         "resolved γ0,m, N1/N2 errors at γ0 on both sides of it and at γ0 ≥ 5, and SS N2 "
         "(paper grid).",
-        "normal_stresses")
+        ("normal_stresses", "normal_stresses_n1"))
