@@ -44,6 +44,13 @@ def os_minimum_line(md):
     return next(line for line in section.splitlines() if "μc = 0.0: γ0,m" in line)
 
 
+def synthetic_section(first, end):
+    """The validation of the paper-shaped synthetic sweep, from check `first` up to check `end`."""
+    with tempfile.TemporaryDirectory() as tmp:
+        md = validation_of(paper_shaped_synthetic(tmp), pathlib.Path(tmp) / "v")
+    return md[md.index("### " + first):md.index("### " + end)]
+
+
 def measured_value(text):
     """The value of a measured text: "-0.0029 ± 0.0005", "(7 ± 12)e-04", either "(coarse)"."""
     text = text.replace(" (coarse)", "")
@@ -113,53 +120,39 @@ class MeanRateCase(unittest.TestCase):
         self.assertIs(per_mean_rate(p, "rs"), p)
 
     def test_synthetic_os_saturates_at_the_steady_value(self):
-        with tempfile.TemporaryDirectory() as tmp:
-            db = paper_shaped_synthetic(tmp)
-            md = validation_of(db, pathlib.Path(tmp) / "v")
-            section = md[md.index("### normal-stresses"):md.index("### os-absorbing")]
-            # The synthetic OS N2 is stored at 2/pi of SS, as the engine stores a Stokes response.
-            self.assertNotIn("saturation FAIL", section)
-            self.assertIn("OS φ 0.55 μc 0.0: N2 per mean rate(γ0 = 5.0)/N2_SS = 1.01", section)
+        section = synthetic_section("normal-stresses", "os-absorbing")
+        # The synthetic OS N2 is stored at 2/pi of SS, as the engine stores a Stokes response.
+        self.assertNotIn("saturation FAIL", section)
+        self.assertIn("OS φ 0.55 μc 0.0: N2 per mean rate(γ0 = 5.0)/N2_SS = 1.01", section)
 
     def test_n1_near_the_minimum_shows_its_contact_part(self):
         # The paper explains N1 > 0 near gamma_0,m by collisions: the contact part is shown beside it.
-        with tempfile.TemporaryDirectory() as tmp:
-            db = paper_shaped_synthetic(tmp)
-            md = validation_of(db, pathlib.Path(tmp) / "v")
-            section = md[md.index("### normal-stresses"):md.index("### os-absorbing")]
-            lines = [line for line in section.splitlines() if "(nearest γ0,m)" in line]
-            self.assertTrue(lines)
-            for line in lines:
-                total, contact = re.search(r"\(nearest γ0,m\) (.+) \(contact part (.+)\)$", line).groups()
-                # The synthetic contact part is 0.8 of the total (synthetic_sweep.py).
-                self.assertAlmostEqual(measured_value(contact) / measured_value(total), 0.8, delta=0.01, msg=line)
-
+        section = synthetic_section("normal-stresses", "os-absorbing")
+        lines = [line for line in section.splitlines() if "(nearest γ0,m)" in line]
+        self.assertTrue(lines)
+        for line in lines:
+            total, contact = re.search(r"\(nearest γ0,m\) (.+) \(contact part (.+)\)$", line).groups()
+            # The synthetic contact part is 0.8 of the total (synthetic_sweep.py).
+            self.assertAlmostEqual(measured_value(contact) / measured_value(total), 0.8, delta=0.01, msg=line)
 
     def test_largest_n1_one_grid_step_from_the_minimum_is_shown(self):
         # Synthetic OS phi 0.40 mu 0: gamma_0,m 0.81, N1 -0.040 at 1.0 (nearest) and +0.042 at 0.5.
-        with tempfile.TemporaryDirectory() as tmp:
-            db = paper_shaped_synthetic(tmp)
-            md = validation_of(db, pathlib.Path(tmp) / "v")
-            section = md[md.index("### normal-stresses"):md.index("### os-absorbing")]
-            line = next(line for line in section.splitlines()
-                        if line.startswith("  - OS φ 0.40 μc 0.0: largest N1 within a factor 2 of γ0,m"))
-            self.assertIn("at γ0 = 0.5 (not a verdict)", line)
-            self.assertGreater(measured_value(line.split("γ0,m ")[1].split(" at γ0")[0]), 0)
+        section = synthetic_section("normal-stresses", "os-absorbing")
+        line = next(line for line in section.splitlines()
+                    if line.startswith("  - OS φ 0.40 μc 0.0: largest N1 within a factor 2 of γ0,m"))
+        self.assertIn("at γ0 = 0.5 (not a verdict)", line)
+        self.assertGreater(measured_value(line.split("γ0,m ")[1].split(" at γ0")[0]), 0)
 
 
 class DecideCase(unittest.TestCase):
     def test_overlapping_resolved_minima_ask_for_narrower_intervals(self):
         # Synthetic phi 0.55: OS and RS minima both resolved, their gamma_0,m intervals overlap.
-        with tempfile.TemporaryDirectory() as tmp:
-            db = paper_shaped_synthetic(tmp)
-            md = validation_of(db, pathlib.Path(tmp) / "v")
-            section = md[md.index("### rs-minimum"):md.index("### gm-trends")]
-            self.assertIn("**UNDECIDED**", section)
-            decide = next(line for line in section.splitlines() if line.startswith("- **What would decide it:**"))
-            self.assertIn("φ = 0.55, μc = 0.0", decide)
-            self.assertIn("narrow", decide)
-            self.assertNotIn("bracketed minima", decide)
-
+        section = synthetic_section("rs-minimum", "gm-trends")
+        self.assertIn("**UNDECIDED**", section)
+        decide = next(line for line in section.splitlines() if line.startswith("- **What would decide it:**"))
+        self.assertIn("φ = 0.55, μc = 0.0", decide)
+        self.assertIn("narrow", decide)
+        self.assertNotIn("bracketed minima", decide)
 
     def test_overlapping_gm_trend_intervals_ask_for_narrower_intervals(self):
         # Three times the synthetic eta* errors: every minimum still resolved, the gap at mu 0.5
